@@ -1,0 +1,11 @@
+# Google Benchmark microbenchmarks (measure speed; never asserted by tests).
+function(fg_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark benchmark::benchmark_main)
+  fg_strict(${name})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()
+add_subdirectory(geometry)
+add_subdirectory(qp)
+add_subdirectory(control)

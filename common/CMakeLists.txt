@@ -1,0 +1,6 @@
+add_subdirectory(model)
+add_subdirectory(geometry)
+add_subdirectory(control)
+add_subdirectory(config)
+add_subdirectory(record)
+add_subdirectory(cli)

@@ -1,0 +1,2 @@
+add_library(fg_cli STATIC args.cc)
+fg_strict(fg_cli)

@@ -1,0 +1,58 @@
+#pragma once
+// Loading and validating a scenario file (protobuf text format, idl/scenario.proto). Every problem is
+// one ScenarioError whose message names the file, line, column and field.
+#include "common/control/tuning.h"
+#include "common/geometry/obstacle_map.h"
+#include "common/model/planar_quadrotor.h"
+#include "idl/scenario.pb.h"
+
+#include <Eigen/Core>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fg::config {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct MissionTarget {
+  double time = 0.0;
+  Eigen::Vector2d r = Eigen::Vector2d::Zero();
+};
+
+struct NmpcTuning {
+  int horizon = 5;
+  int sqp_max_iterations = 15;
+  int qp_max_iterations = 25;
+};
+
+// A scenario with every default applied and every number checked.
+struct LoadedScenario {
+  std::string name;
+  std::string path;
+  Scenario proto;  // as written, defaults resolvable through the proto2 accessors
+  model::PlanarQuadrotorParameters vehicle;
+  Eigen::Matrix<double, 6, 1> initial_state = Eigen::Matrix<double, 6, 1>::Zero();
+  std::vector<geometry::ObstacleSpec> obstacles;
+  std::vector<std::string> obstacle_names;
+  double sensing_radius = 0.0;  // 0 = unlimited
+  control::CostTuning cost;
+  control::GovernorTuning governor;
+  NmpcTuning nmpc;
+  int model_substeps = 1;
+  int plant_substeps = 20;
+  std::vector<MissionTarget> targets;
+  double duration = 0.0;
+
+  geometry::ObstacleMap make_map() const;  // every obstacle of the world (ground truth)
+};
+
+LoadedScenario load_scenario_file(const std::string& path);
+// `source_name` is what errors call the text (a path, or "<string>").
+LoadedScenario parse_scenario(const std::string& text, const std::string& source_name);
+
+}  // namespace fg::config

@@ -1,0 +1,4 @@
+add_subdirectory(qp)
+add_library(fg_control STATIC controller.cc nmpc/sqp.cc)
+target_link_libraries(fg_control PUBLIC fg_model fg_geometry fg_qp Eigen3::Eigen)
+fg_strict(fg_control)

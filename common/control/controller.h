@@ -1,0 +1,57 @@
+#pragma once
+// What every closed-loop controller of the simulator (ERG+PSC, FG-NMPC, NMPC alone) offers, and the
+// record each control step leaves: the decision it took and why.
+#include "common/control/governor/dynamic_safety_margin.h"
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace fg::control {
+
+// Origin of the applied command (trajectory.csv `source`).
+enum class CommandSource { kInit, kNmpc, kFallback, kPsc, kFailsafe };
+const char* command_source_name(CommandSource source);
+
+// The branch of Algorithm 1 a step took.
+enum class Decision {
+  kInit,                   // k = 0 (lines 1-8)
+  kApplied,                // v(k) moved and its command applied (lines 24-29)
+  kHeld,                   // v(k) = v(k−1) because Δ⁺ ρ gave no motion (v at r, or Δ⁺ = 0); command applied
+  kStaticInadmissible,     // no v(k) ∈ V_δ within l̄ tries (lines 36-40)
+  kDynamicCheckFailed,     // Δ(ξᶜ(N|k+1), v(k)) < 0 (line 23 false, lines 30-35)
+  kSolverFailed,           // the NMPC did not solve (line 23 false, lines 30-35)
+  kUngoverned,             // NMPC without governor: v = r
+};
+const char* decision_name(Decision decision);
+constexpr int kDecisionCount = 7;
+
+struct StepRecord {
+  int k = 0;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();  // applied auxiliary reference (world position)
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();  // target
+  double kappa = 0.0;                           // κ(k+1) after the step
+  DsmParts dsm;                                 // line 10: Δ(ξ(N|k), v(k−1))
+  DsmParts dsm_candidate;                       // line 23: Δ(ξᶜ(N|k+1), v(k)), when evaluated
+  bool candidate_evaluated = false;
+  Decision decision = Decision::kInit;
+  std::string reason;
+  CommandSource source = CommandSource::kInit;
+  int static_iterations = 0;   // l of lines 12-18
+  int solver_iterations = 0;   // SQP iterations (NMPC controllers)
+  double governor_seconds = 0.0;
+  double controller_seconds = 0.0;
+};
+
+template <class Model>
+class Controller {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  virtual ~Controller() = default;
+  virtual void reset(const State& x0) = 0;
+  // The command for state x(k) under target r(k) (world position of the target).
+  virtual Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) = 0;
+};
+
+}  // namespace fg::control

@@ -1,0 +1,230 @@
+#pragma once
+// Algorithm 1: the combined FG & NMPC laws, line for line, and the ungoverned NMPC baseline (v = r).
+// The NMPC is reached only through an NmpcClient (a deadline, or a reason why not).
+#include "common/control/controller.h"
+#include "common/control/governor/admissibility.h"
+#include "common/control/governor/dynamic_safety_margin.h"
+#include "common/control/governor/navigation_field.h"
+#include "common/control/governor/reference_update.h"
+#include "common/control/nmpc/nmpc_client.h"
+#include "common/control/terminal_law.h"
+
+#include <chrono>
+#include <string>
+
+namespace fg::control {
+
+// N steps of the saturated PSC from x under v: the warm start of line 4, where no NMPC
+// trajectory exists yet.
+template <class Model>
+Trajectory<Model> psc_rollout(const TerminalLaw<Model>& law, const typename Model::State& x,
+                              const typename Model::Reference& v, int horizon) {
+  Trajectory<Model> t;
+  t.states.push_back(x);
+  for (int i = 0; i < horizon; ++i) {
+    t.inputs.push_back(law(t.states.back(), v));
+    t.states.push_back(law.model().step(t.states.back(), t.inputs.back()));
+  }
+  return t;
+}
+
+template <class Model>
+class FgNmpc final : public Controller<Model> {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using Reference = typename Model::Reference;
+  using Clock = std::chrono::steady_clock;
+
+  // `budget`: the NMPC deadline measured from the request (infinite by default: lockstep).
+  FgNmpc(const TerminalLaw<Model>& law, const geometry::ObstacleMap& map, const GovernorTuning& tuning,
+         nmpc::NmpcClient<Model>& client, int horizon, Clock::duration budget = Clock::duration::max())
+      : law_(&law), map_(&map), tuning_(tuning), schedule_(tuning), dsm_(law, map, tuning), field_(tuning),
+        admissible_(law.model(), map, tuning), client_(&client), horizon_(horizon), budget_(budget) {}
+
+  void reset(const State& x0) override {
+    first_ = true;
+    const auto& plant = law_->model().continuous();
+    v_ = plant.reference_position(plant.reference_of_state(x0));  // line 2
+    kappa_ = schedule_.initial;
+  }
+
+  Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
+    const auto start = Clock::now();
+    double solver_seconds = 0.0;
+    record.k = k;
+    record.r = r;
+    Input u;
+    if (first_) {  // lines 1-8
+      first_ = false;
+      const Reference v = to_reference(v_);  // line 3: v(0) = v(−1)
+      const auto reply = solve(k, x, v, psc_rollout(*law_, x, v, horizon_), &solver_seconds, record);  // line 4
+      record.decision = Decision::kInit;
+      if (reply.solved) {
+        u = reply.solution.inputs.front();                   // line 5
+        trajectory_ = poss(reply.solution, *law_, v);        // lines 6-7
+        record.source = CommandSource::kNmpc;
+        record.reason = "v(0) = m_x^-1(x(0))";
+      } else {  // the paper assumes this solve succeeds; if not, the PSC rollout is the safe backup
+        trajectory_ = psc_rollout(*law_, x, v, horizon_);
+        u = fallback_input(x);
+        trajectory_ = poss(trajectory_, *law_, v);
+        record.source = CommandSource::kFallback;
+        record.reason = "initial NMPC solve failed: " + reply.reason;
+      }
+      kappa_ = schedule_.initial;  // line 8
+    } else {
+      const Reference v_previous = to_reference(v_);
+      record.dsm = dsm_.evaluate(trajectory_.states.back(), v_previous);       // line 10: Δ(ξ(N|k), v(k−1))
+      const double dsm_plus = std::max(record.dsm.value, 0.0);
+      const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();       // line 11
+      const ReferenceGuess guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,  // lines 12-18
+                                                   [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+      record.static_iterations = guess.iterations;
+      kappa_ = guess.kappa;
+      bool applied = false;
+      if (guess.admissible) {  // line 19
+        const Reference v = to_reference(guess.v);
+        const auto reply = solve(k, x, v, trajectory_, &solver_seconds, record);  // line 20
+        if (reply.solved) {
+          Trajectory<Model> candidate = poss(reply.solution, *law_, v);         // lines 21-22
+          record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);    // line 23
+          record.candidate_evaluated = true;
+          if (record.dsm_candidate.value >= 0.0) {
+            v_ = guess.v;                                  // line 25
+            u = reply.solution.inputs.front();             // line 26
+            trajectory_ = std::move(candidate);            // lines 27-28
+            kappa_ = schedule_.grow(kappa_);               // line 29
+            record.decision = Decision::kApplied;
+            record.source = CommandSource::kNmpc;
+            applied = true;
+          } else {
+            record.decision = Decision::kDynamicCheckFailed;
+            record.reason = "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0";
+          }
+        } else {
+          record.decision = Decision::kSolverFailed;
+          record.reason = reply.reason;
+        }
+        if (!applied) kappa_ = schedule_.shrink(kappa_);  // line 35
+      } else {
+        record.decision = Decision::kStaticInadmissible;
+        record.reason = "no v in V_delta after l_bar tries";
+      }
+      if (!applied) {  // lines 31-34 and 37-40: v(k) = v(k−1), the POSS backup
+        u = fallback_input(x);
+        trajectory_ = poss(trajectory_, *law_, v_previous);
+        record.source = CommandSource::kFallback;
+      }
+    }
+    record.v = v_;
+    record.kappa = kappa_;
+    record.controller_seconds = solver_seconds;
+    record.governor_seconds = std::chrono::duration<double>(Clock::now() - start).count() - solver_seconds;
+    return u;
+  }
+
+  const Trajectory<Model>& backup() const { return trajectory_; }
+
+ private:
+  Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
+
+  // Lines 32 / 38: u = μ(0|k) + K(ξ(0|k) − x(k)), saturated to the input bounds.
+  Input fallback_input(const State& x) const {
+    const auto& plant = law_->model().continuous();
+    const Input u = trajectory_.inputs.front() + law_->gain() * (trajectory_.states.front() - x);
+    return u.cwiseMax(plant.input_lower()).cwiseMin(plant.input_upper());
+  }
+
+  nmpc::NmpcReply<Model> solve(int k, const State& x, const Reference& v, const Trajectory<Model>& warm,
+                               double* seconds, StepRecord& record) {
+    nmpc::NmpcRequest<Model> request;
+    request.seq = k;
+    request.x = x;
+    request.v = v;
+    request.warm_start = warm;
+    const auto now = Clock::now();
+    request.deadline = budget_ == Clock::duration::max() ? Clock::time_point::max() : now + budget_;
+    auto reply = client_->solve(request);
+    *seconds += std::chrono::duration<double>(Clock::now() - now).count();
+    record.solver_iterations = reply.sqp_iterations;
+    return reply;
+  }
+
+  const TerminalLaw<Model>* law_;
+  const geometry::ObstacleMap* map_;
+  GovernorTuning tuning_;
+  KappaSchedule schedule_;
+  DynamicSafetyMargin<Model> dsm_;
+  NavigationField field_;
+  StaticAdmissibility<Model> admissible_;
+  nmpc::NmpcClient<Model>* client_;
+  int horizon_;
+  Clock::duration budget_;
+  Eigen::Vector3d v_ = Eigen::Vector3d::Zero();
+  double kappa_ = 1.0;
+  bool first_ = true;
+  Trajectory<Model> trajectory_;  // ξ(·|k), μ(·|k): the POSS backup
+};
+
+// The NMPC alone, v = r (the paper's "pure NMPC"): it applies the solver's first input whatever the
+// solver's status (as an ungoverned NMPC would), or the shifted previous plan if no solution exists.
+template <class Model>
+class UngovernedNmpc final : public Controller<Model> {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using Reference = typename Model::Reference;
+
+  UngovernedNmpc(const TerminalLaw<Model>& law, nmpc::NmpcClient<Model>& client, int horizon)
+      : law_(&law), client_(&client), horizon_(horizon) {}
+
+  void reset(const State& x0) override {
+    first_ = true;
+    (void)x0;
+  }
+
+  Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
+    const auto& plant = law_->model().continuous();
+    const Reference v = plant.reference_from_position(r);
+    record.k = k;
+    record.r = r;
+    record.v = r;
+    record.decision = Decision::kUngoverned;
+    if (first_) plan_ = psc_rollout(*law_, x, v, horizon_);
+    first_ = false;
+    nmpc::NmpcRequest<Model> request;
+    request.seq = k;
+    request.x = x;
+    request.v = v;
+    request.warm_start = plan_;
+    const auto reply = client_->solve(request);
+    record.solver_iterations = reply.sqp_iterations;
+    record.controller_seconds = reply.solve_seconds;
+    bool usable = reply.status != nmpc::SqpStatus::kNonFiniteInput && reply.status != nmpc::SqpStatus::kQpFailure &&
+                  reply.solution.horizon() == horizon_;
+    for (const auto& s : reply.solution.states) usable = usable && s.allFinite();
+    Input u;
+    if (usable) {
+      u = reply.solution.inputs.front().cwiseMax(plant.input_lower()).cwiseMin(plant.input_upper());
+      plan_ = poss(reply.solution, *law_, v);
+      record.source = CommandSource::kNmpc;
+      record.reason = reply.solved ? "" : reply.reason;
+    } else {
+      u = plan_.inputs.front();
+      plan_ = poss(plan_, *law_, v);
+      record.source = CommandSource::kFallback;
+      record.reason = reply.reason;
+    }
+    return u;
+  }
+
+ private:
+  const TerminalLaw<Model>* law_;
+  nmpc::NmpcClient<Model>* client_;
+  int horizon_;
+  bool first_ = true;
+  Trajectory<Model> plan_;  // the shifted previous solution: the warm start
+};
+
+}  // namespace fg::control

@@ -1,0 +1,35 @@
+// fgctl: the command line of fgnmpc.
+#include "common/cli/args.h"
+#include "services/fgctl/sim_command.h"
+
+#include <cstring>
+#include <exception>
+#include <iostream>
+
+namespace {
+const char* kUsage =
+    "usage: fgctl <command> [options]\n\n"
+    "commands:\n"
+    "  sim       run the closed loop in one process and write the run outputs\n\n"
+    "`fgctl <command> --help` describes each command.\n"
+    "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input file, 4 a constraint was violated\n";
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    std::cout << kUsage;
+    return argc < 2 ? fg::cli::kUsage : fg::cli::kOk;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "sim") return fg::fgctl::sim_command(argc, argv, 2);
+    std::cerr << "fgctl: unknown command '" << command << "'\n" << kUsage;
+    return fg::cli::kUsage;
+  } catch (const fg::cli::UsageError& e) {
+    std::cerr << e.what() << '\n';
+    return fg::cli::kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "fgctl " << command << ": " << e.what() << '\n';
+    return fg::cli::kFailure;
+  }
+}

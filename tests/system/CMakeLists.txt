@@ -1,0 +1,8 @@
+# System tests: the real binaries, started as processes.
+add_executable(fgctl_sim_test fgctl_sim_test.cc)
+target_link_libraries(fgctl_sim_test PRIVATE fg_proto GTest::gtest GTest::gtest_main)
+fg_strict(fgctl_sim_test)
+target_compile_definitions(fgctl_sim_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(fgctl_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_dependencies(fgctl_sim_test fgctl)
+gtest_discover_tests(fgctl_sim_test PROPERTIES LABELS system DISCOVERY_TIMEOUT 60)

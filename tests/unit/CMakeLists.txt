@@ -1,0 +1,5 @@
+add_subdirectory(model)
+add_subdirectory(geometry)
+add_subdirectory(qp)
+add_subdirectory(control)
+add_subdirectory(config)

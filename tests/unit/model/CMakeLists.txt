@@ -1,0 +1,1 @@
+fg_unit_test(model_test SOURCES planar_quadrotor_test.cc LIBS fg_model)
