@@ -1,1 +1,1 @@
-# filled in by its component
+fg_benchmark(geometry_obstacle_map_bench SOURCES obstacle_map_bench.cc LIBS fg_geometry)

@@ -115,18 +115,18 @@ struct Hull {
   std::vector<std::vector<std::size_t>> faces;
 };
 
+struct Plane {
+  Eigen::Vector3d normal;  // outward, unit
+  double offset;           // normal . x <= offset inside
+};
+
 // Convex hull of a small point set by plane enumeration: a triple spans a face plane when no point
 // lies beyond it; each face is the 2D hull of the points on its plane.
-
 Hull convex_hull(const std::vector<Eigen::Vector3d>& points) {
   const double scale = max_extent(points);
   const double tolerance = kRelativeTolerance * scale;
   const double area_tolerance = tolerance * scale;
   const int n = static_cast<int>(points.size());
-  struct Plane {
-    Eigen::Vector3d normal;
-    double offset;
-  };
   std::vector<Plane> planes;
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
@@ -308,10 +308,6 @@ struct ObstacleMap::Impl {
   // FCL's MPR contact inside (the distance to the tangent plane where the ray from the centre
   // through p leaves: >= the depth), and polytopes are an FCL triangle mesh (closed-form
   // point-triangle distances) outside and their face planes inside (exact for a convex polytope).
-  struct Plane {
-    Eigen::Vector3d normal;  // outward, unit
-    double offset;           // normal . x <= offset inside
-  };
   struct Obstacle {
     ObstacleSpec spec;
     std::shared_ptr<const fcl::CollisionGeometryd> geometry;  // immutable, shared between copies
@@ -324,6 +320,7 @@ struct ObstacleMap::Impl {
     Eigen::Vector3d sphere_center;
     double sphere_radius;
     Eigen::Vector3d box_center, box_half;  // world axis-aligned bounding box
+    bool sphere_is_exact;                  // a sphere obstacle: the box adds nothing
     int i_lo, i_hi, j_lo, j_hi;            // grid cells overlapped by the box (x, y)
   };
   // A uniform grid over x-y with the obstacles listed per cell (cells stored contiguously).
@@ -336,8 +333,8 @@ struct ObstacleMap::Impl {
   };
   double vehicle_radius;
   // FCL measures from the vehicle's centre (a zero-radius sphere); the ball's signed distance is
-  // that minus R, exactly, for convex obstacles. FCL's fast unsigned path then covers every overlap
-  // shallower than R, and GJK between a point and a polytope is exact.
+  // that minus R, exactly, for convex obstacles. FCL's unsigned path then covers every overlap
+  // shallower than R, where an R-sphere would need the penetration path.
   std::shared_ptr<const fcl::Sphered> vehicle_centre = std::make_shared<fcl::Sphered>(0.0);
   std::uint64_t version = 1;
   std::vector<Obstacle> obstacles;
@@ -369,6 +366,7 @@ void ObstacleMap::Impl::add(const ObstacleSpec& spec) {
   Obstacle obstacle;
   obstacle.spec = spec;
   Bound bound;
+  bound.sphere_is_exact = spec.kind == ShapeKind::kSphere;
   const Eigen::Vector3d& c = spec.center;
   switch (spec.kind) {
     case ShapeKind::kSphere:
@@ -446,8 +444,8 @@ void ObstacleMap::Impl::add(const ObstacleSpec& spec) {
   rebuild_grid();
 }
 
-// Cell size ≈ max(mean obstacle size, sqrt(area per obstacle)): a few obstacles per cell and a
-// few cells per obstacle. Rebuilt on every add (O(n)).
+// Cell size max(mean obstacle size, half the mean spacing of obstacles): a few cells per obstacle,
+// a few obstacles per ring of cells (tuned on instruction counts). Rebuilt on every add (O(n)).
 void ObstacleMap::Impl::rebuild_grid() {
   grid = Grid{};
   if (bounds.empty()) return;
@@ -460,8 +458,8 @@ void ObstacleMap::Impl::rebuild_grid() {
   }
   mean_size /= static_cast<double>(bounds.size());
   const Eigen::Vector2d span = hi - lo;
-  const double per_obstacle = std::sqrt(span.x() * span.y() / static_cast<double>(bounds.size()));
-  grid.cell = std::max({mean_size, per_obstacle, span.maxCoeff() / kMaxGridCellsPerAxis});
+  const double spacing = std::sqrt(span.x() * span.y() / static_cast<double>(bounds.size()));
+  grid.cell = std::max({mean_size, 0.5 * spacing, span.maxCoeff() / kMaxGridCellsPerAxis});
   grid.origin = lo;
   grid.nx = std::max(1, static_cast<int>(std::ceil(span.x() / grid.cell)));
   grid.ny = std::max(1, static_cast<int>(std::ceil(span.y() / grid.cell)));
@@ -495,6 +493,7 @@ void ObstacleMap::Impl::rebuild_grid() {
 double ObstacleMap::Impl::lower_bound(int index, const Eigen::Vector3d& p) const {
   const Bound& b = bounds[static_cast<std::size_t>(index)];
   const double sphere = (p - b.sphere_center).norm() - b.sphere_radius;
+  if (b.sphere_is_exact) return sphere - vehicle_radius;
   return std::max(sphere, box_signed_distance(p, b.box_center, b.box_half)) - vehicle_radius;
 }
 
@@ -651,11 +650,6 @@ struct NearestVisitor {
   }
 };
 
-template <class Evaluate>
-NearestVisitor<Evaluate> make_nearest_visitor(Evaluate e) {
-  return NearestVisitor<Evaluate>(std::move(e));
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------
@@ -702,7 +696,7 @@ DistanceQuery ObstacleMap::distance(int index, const Eigen::Vector3d& vehicle_po
 
 DistanceQuery ObstacleMap::nearest(const Eigen::Vector3d& vehicle_position) const {
   Impl::check_position(vehicle_position);
-  auto visitor = make_nearest_visitor([&](int index) { return impl_->exact(index, vehicle_position); });
+  NearestVisitor visitor([&](int index) { return impl_->exact(index, vehicle_position); });
   impl_->search(vehicle_position, visitor);
   return visitor.best;
 }
