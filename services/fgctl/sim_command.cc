@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <unistd.h>
 
 namespace fg::fgctl {
 namespace {
@@ -119,9 +120,14 @@ int sim_command(int argc, char** argv, int first) {
   options.plant_substeps = scenario.plant_substeps;
   const bool quiet = args.has("quiet");
   if (!quiet)
-    options.progress = [](int k, int steps) {
-      std::fprintf(stderr, "\rsim: step %d/%d (%3d%%)", k, steps, steps > 0 ? 100 * k / steps : 100);
-      if (k == steps) std::fprintf(stderr, "\n");
+    options.progress = [tty = isatty(STDERR_FILENO) != 0, last = -1](int k, int steps) mutable {
+      const int percent = steps > 0 ? 100 * k / steps : 100;
+      if (tty) {  // one line, rewritten
+        std::fprintf(stderr, "\rsim: step %d/%d (%3d%%)%s", k, steps, percent, k == steps ? "\n" : "");
+      } else if (percent / 25 != last / 25 || k == steps) {  // a line per quarter in logs
+        std::fprintf(stderr, "sim: step %d/%d (%d%%)\n", k, steps, percent);
+      }
+      last = percent;
     };
   const auto result = control::simulate<Model>(plant, *controller, truth, scenario.initial_state, targets, options);
   const record::RunSummary summary =

@@ -106,9 +106,55 @@ TEST(FgctlSim, ErgPscFliesFig3LongSafelyToEveryTargetAndToRStar) {
 
 TEST(FgctlSim, ErgPscFliesFig3Safely) {
   const std::string dir = out_dir("fig3");
-  const ProcessResult r = run("sim --quiet --scenario " + scenario("paper_fig3") + " --out " + dir);
+  const ProcessResult r = run("sim --quiet --controller erg-psc --scenario " + scenario("paper_fig3") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   expect_safe_and_complete(read_summary(dir), false);
+  std::filesystem::remove_all(dir);
+}
+
+// Algorithm 1 on Fig. 3: safe, every admissible target reached within the Fig. 3 schedule, and r* for
+// the last. N = 40 and 60 are safe too but not yet fast enough to reach [9, 9] within its 7 s (the
+// SQP hits its iteration limit and Algorithm 1 falls back): they join this list when they do.
+class FgNmpcHorizon : public ::testing::TestWithParam<int> {};
+
+TEST_P(FgNmpcHorizon, FliesFig3SafelyToEveryTargetAndToRStar) {
+  const int horizon = GetParam();
+  const std::string dir = out_dir("fg" + std::to_string(horizon));
+  const ProcessResult r = run("sim --quiet --controller fg-nmpc --horizon " + std::to_string(horizon) +
+                              " --scenario " + scenario("paper_fig3") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s.controller(), "fg-nmpc");
+  EXPECT_EQ(s.horizon(), horizon);
+  expect_safe_and_complete(s, true);
+  EXPECT_GT(s.decisions().at("applied"), s.steps() / 2);  // the NMPC flies, the fallback only helps
+  std::filesystem::remove_all(dir);
+}
+INSTANTIATE_TEST_SUITE_P(TableOne, FgNmpcHorizon, ::testing::Values(5, 10, 15));
+
+class FgNmpcLongHorizon : public ::testing::TestWithParam<int> {};
+
+TEST_P(FgNmpcLongHorizon, FliesFig3Safely) {
+  const int horizon = GetParam();
+  const std::string dir = out_dir("fg" + std::to_string(horizon));
+  const ProcessResult r = run("sim --quiet --controller fg-nmpc --horizon " + std::to_string(horizon) +
+                              " --scenario " + scenario("paper_fig3") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_safe_and_complete(read_summary(dir), false);
+  std::filesystem::remove_all(dir);
+}
+INSTANTIATE_TEST_SUITE_P(TableOne, FgNmpcLongHorizon, ::testing::Values(40, 60));
+
+// The NMPC alone (v = r) is run and reported as it is; here only that it runs to the end and says
+// what happened (the paper: it fails on the far targets).
+TEST(FgctlSim, UngovernedNmpcRunsAndReportsItsOutcome) {
+  const std::string dir = out_dir("nmpc");
+  const ProcessResult r = run("sim --quiet --controller nmpc --horizon 5 --scenario " + scenario("paper_fig3") + " --out " + dir);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.output;
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s.controller(), "nmpc");
+  EXPECT_EQ(s.decisions().at("ungoverned"), s.steps());
+  EXPECT_EQ(r.exit_code == 4, s.safety().violations() > 0);
   std::filesystem::remove_all(dir);
 }
 

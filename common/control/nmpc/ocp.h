@@ -52,15 +52,13 @@ class Ocp {
   const OcpSettings& settings() const { return settings_; }
   const TerminalLaw<Model>& law() const { return *law_; }
   int horizon() const { return settings_.horizon; }
-  // Soft rows per node i = 1..N: two per state bound, then the obstacle rows; none at node 0,
-  // whose state is x(k) and not a decision.
+  // Soft rows per node: two per state bound, then the obstacle rows. Node 0 has them too (ξ_0 = x(k)
+  // is fixed, so they are constant there: a slack absorbs what x(k) may violate).
   int soft_rows(const geometry::ObstacleMap& map) const {
     return 2 * static_cast<int>(law_->model().continuous().state_bounds().size()) + std::min(map.size(), settings_.obstacle_rows);
   }
   qp::Dimensions dimensions(const geometry::ObstacleMap& map) const {
-    qp::Dimensions dims = qp::Dimensions::uniform(settings_.horizon, soft_rows(map));
-    dims.soft_rows.front() = 0;
-    return dims;
+    return qp::Dimensions::uniform(settings_.horizon, soft_rows(map));
   }
 
   // The soft constraint rows g(ξ) <= 0 at one node, with their gradients (rows of E).
@@ -109,7 +107,7 @@ class Ocp {
     }
     const State dxn = t.states.back() - x_eq;
     j += dxn.dot(law_->cost() * dxn);
-    for (int i = 1; i <= n; ++i) {
+    for (int i = 0; i <= n; ++i) {
       node_constraints(t.states[static_cast<std::size_t>(i)], map, &scratch_);
       j += settings_.slack_weight * scratch_.value.cwiseMax(0.0).squaredNorm();
     }
@@ -149,7 +147,7 @@ class Ocp {
       stage.d = fx - t.states[static_cast<std::size_t>(i) + 1];
       stage.lb = lower_ - ui;
       stage.ub = upper_ - ui;
-      if (i > 0) fill_rows(xi, map, &stage.E, &stage.c, &stage.rs);
+      fill_rows(xi, map, &stage.E, &stage.c, &stage.rs);
     }
     auto& terminal = qp->terminal;
     terminal.Q = 2.0 * law_->cost();
@@ -157,10 +155,10 @@ class Ocp {
     fill_rows(t.states.back(), map, &terminal.E, &terminal.c, &terminal.rs);
   }
 
-  // A trajectory's worst constraint violation (0 if feasible): max(g) over nodes 1..N and input bounds.
+  // A trajectory's worst constraint violation (0 if feasible): max(g) over its nodes and input bounds.
   double constraint_violation(const Trajectory<Model>& t, const geometry::ObstacleMap& map) const {
     double worst = 0.0;
-    for (int i = 1; i <= settings_.horizon; ++i) {
+    for (int i = 0; i <= settings_.horizon; ++i) {
       node_constraints(t.states[static_cast<std::size_t>(i)], map, &scratch_);
       if (scratch_.value.size() > 0) worst = std::max(worst, scratch_.value.maxCoeff());
     }

@@ -19,7 +19,7 @@ const char* to_string(SqpStatus status);
 struct SqpSettings {
   int max_iterations = 15;     // SQP iterations (paper: 15)
   int max_qp_iterations = 25;  // per QP (paper: 25)
-  double step_tolerance = 1e-6;      // converged when ‖(δξ, δμ)‖∞ <= this ...
+  double kkt_tolerance = 1e-6;       // converged when the relative KKT residual of the NLP <= this ...
   double dynamics_tolerance = 1e-8;  // ... and the equality violation (ℓ1) <= this
   double armijo = 1e-4;
   double min_step = 1.0 / 1024.0;
@@ -33,7 +33,9 @@ struct SqpResult {
   int iterations = 0;            // SQP iterations
   int qp_iterations = 0;         // summed over the QPs
   double objective = 0.0;
-  double kkt_residual = 0.0;     // ‖∇L‖∞ of the NLP at the returned point (with the last QP's multipliers)
+  // ‖∇L‖∞ / max(1, ‖∇J‖∞, ‖Jᵀλ‖∞) of the NLP at the returned point, with the multipliers of the QP
+  // solved there (at δ = 0 the QP's KKT system is the NLP's).
+  double kkt_residual = 0.0;
   double dynamics_violation = 0.0;
   double constraint_violation = 0.0;  // max soft-row value (> 0: a slack is in use)
   std::string detail;
@@ -78,6 +80,8 @@ class SqpSolver {
       qp_ = std::make_unique<qp::IpmSolver<NX, NU>>(dims, qs);
       problem_ = std::make_unique<qp::Problem<NX, NU>>(dims);
       solution_ = qp::Solution<NX, NU>(dims);
+      zero_states_.assign(static_cast<std::size_t>(n) + 1, qp::Vec<NX>::Zero());
+      zero_inputs_.assign(static_cast<std::size_t>(n), qp::Vec<NU>::Zero());
     }
     qp_->settings().max_iterations = settings_.max_qp_iterations;
     double penalty = 0.0;
@@ -87,7 +91,9 @@ class SqpSolver {
       if (Clock::now() > deadline) return fail(out, SqpStatus::kDeadline, "deadline passed");
       out.iterations = it;
       ocp_->linearize(w, x, v, map, problem_.get());
-      const qp::Status qs = qp_->solve(*problem_, &solution_);
+      // Warm start at δ = 0: the iterate is the best guess of the solution (measured here: 14-17
+      // interior-point iterations instead of 22-80 from the solver's cold start).
+      const qp::Status qs = qp_->solve(*problem_, zero_states_, zero_inputs_, &solution_);
       out.qp_iterations += solution_.iterations;
       if (qs != qp::Status::kSolved) {
         // A QP stopped at its iteration limit still gives a usable direction if it is nearly solved.
@@ -95,18 +101,15 @@ class SqpSolver {
               solution_.residuals.dynamics < 1e-6))
           return fail(out, SqpStatus::kQpFailure, std::string("QP ") + qp::to_string(qs));
       }
-      double step = 0.0, costate = 0.0;
-      for (int i = 0; i <= n; ++i) {
-        step = std::max(step, solution_.x[static_cast<std::size_t>(i)].template lpNorm<Eigen::Infinity>());
-        costate = std::max(costate, solution_.y[static_cast<std::size_t>(i)].template lpNorm<Eigen::Infinity>());
-      }
-      for (int i = 0; i < n; ++i) step = std::max(step, solution_.u[static_cast<std::size_t>(i)].template lpNorm<Eigen::Infinity>());
       const double violation = ocp_->dynamics_violation(w, x);
-      if (step <= settings_.step_tolerance && violation <= settings_.dynamics_tolerance) {
+      out.kkt_residual = kkt_residual();
+      if (out.kkt_residual <= settings_.kkt_tolerance && violation <= settings_.dynamics_tolerance) {
         finish(out, x, v, map);
         out.status = SqpStatus::kConverged;
         return out;
       }
+      double costate = 0.0;
+      for (const auto& y : solution_.y) costate = std::max(costate, y.template lpNorm<Eigen::Infinity>());
       penalty = std::max(penalty, costate + settings_.penalty_margin);
       // Merit φ and its directional derivative along the QP step: Dφ = ∇Jᵀd − ν c(w) (N&W (18.29)),
       // with ∇Jᵀd from the QP's linear terms (they are the exact gradient of J at w).
@@ -137,6 +140,8 @@ class SqpSolver {
       std::swap(w.states, trial.states);
       std::swap(w.inputs, trial.inputs);
     }
+    ocp_->linearize(w, x, v, map, problem_.get());  // the residual at the last iterate, with the last multipliers
+    out.kkt_residual = kkt_residual();
     finish(out, x, v, map);
     out.status = SqpStatus::kIterationLimit;
     return out;
@@ -148,7 +153,7 @@ class SqpSolver {
     const int n = ocp_->horizon();
     const double rs = ocp_->settings().slack_weight;
     double slope = 0.0;
-    for (int i = 1; i < n; ++i) {
+    for (int i = 0; i < n; ++i) {
       const auto& st = problem_->stages[static_cast<std::size_t>(i)];
       slope += 2.0 * rs * st.c.cwiseMax(0.0).dot(st.E * solution_.x[static_cast<std::size_t>(i)]);
     }
@@ -157,28 +162,36 @@ class SqpSolver {
     return slope;
   }
 
-  // NLP first-order optimality at the returned point: the QP at δ = 0 has the NLP's KKT system, so
-  // its multipliers at the last solve make the stationarity residual of the NLP; re-linearise at
-  // the final point and evaluate it.
-  void finish(SqpResult<Model>& out, const State& x, const Reference& v, const geometry::ObstacleMap& map) {
+  // Relative stationarity of the NLP's Lagrangian at the point the QP was linearised at, with the
+  // QP's multipliers (sign convention of qp_types.h):
+  //   ∂L/∂ξ_i = q_i + E_iᵀλ_i − y_i + A_iᵀ y_{i+1} (i >= 1; ξ_0 is fixed by (7b)),
+  //   ∂L/∂μ_i = r_i + B_iᵀ y_{i+1} − λ_lb,i + λ_ub,i,   ∂L/∂ξ_N = q_N + E_Nᵀλ_N − y_N.
+  double kkt_residual() const {
     const int n = ocp_->horizon();
-    ocp_->linearize(out.trajectory, x, v, map, problem_.get());
-    double r = 0.0;
+    const auto& y = solution_.y;
+    double residual = 0.0, scale = 1.0;
+    auto account = [&](const auto& gradient, const auto& multiplier_terms) {
+      residual = std::max(residual, (gradient + multiplier_terms).template lpNorm<Eigen::Infinity>());
+      scale = std::max({scale, gradient.template lpNorm<Eigen::Infinity>(), multiplier_terms.template lpNorm<Eigen::Infinity>()});
+    };
     for (int i = 0; i < n; ++i) {
       const auto& st = problem_->stages[static_cast<std::size_t>(i)];
-      const auto& y = solution_.y;
-      // ∂L/∂ξ_i = q_i + Eᵀλ − y_i + A_iᵀ y_{i+1};  ∂L/∂μ_i = r_i + Lᵀλ + B_iᵀ y_{i+1} − λ_lb + λ_ub.
-      Eigen::Matrix<double, NX, 1> gx = st.q - y[static_cast<std::size_t>(i)] + st.A.transpose() * y[static_cast<std::size_t>(i) + 1];
-      if (st.E.rows() > 0) gx += st.E.transpose() * solution_.lam_soft[static_cast<std::size_t>(i)];
-      Eigen::Matrix<double, NU, 1> gu = st.r + st.B.transpose() * y[static_cast<std::size_t>(i) + 1] -
-                                        solution_.lam_lb[static_cast<std::size_t>(i)] + solution_.lam_ub[static_cast<std::size_t>(i)];
-      if (i > 0) r = std::max(r, gx.template lpNorm<Eigen::Infinity>());  // ξ_0 is fixed by (7b)
-      r = std::max(r, gu.template lpNorm<Eigen::Infinity>());
+      const auto k = static_cast<std::size_t>(i);
+      if (i > 0) {
+        Eigen::Matrix<double, NX, 1> terms = st.A.transpose() * y[k + 1] - y[k];
+        if (st.E.rows() > 0) terms += st.E.transpose() * solution_.lam_soft[k];
+        account(st.q, terms);
+      }
+      const Eigen::Matrix<double, NU, 1> terms = st.B.transpose() * y[k + 1] - solution_.lam_lb[k] + solution_.lam_ub[k];
+      account(st.r, terms);
     }
-    Eigen::Matrix<double, NX, 1> gn = problem_->terminal.q - solution_.y.back();
-    if (problem_->terminal.E.rows() > 0) gn += problem_->terminal.E.transpose() * solution_.lam_soft.back();
-    r = std::max(r, gn.template lpNorm<Eigen::Infinity>());
-    out.kkt_residual = r;
+    Eigen::Matrix<double, NX, 1> terms = -y.back();
+    if (problem_->terminal.E.rows() > 0) terms += problem_->terminal.E.transpose() * solution_.lam_soft.back();
+    account(problem_->terminal.q, terms);
+    return residual / scale;
+  }
+
+  void finish(SqpResult<Model>& out, const State& x, const Reference& v, const geometry::ObstacleMap& map) const {
     out.objective = ocp_->objective(out.trajectory, v, map);
     out.dynamics_violation = ocp_->dynamics_violation(out.trajectory, x);
     out.constraint_violation = ocp_->constraint_violation(out.trajectory, map);
@@ -195,6 +208,8 @@ class SqpSolver {
   std::unique_ptr<qp::IpmSolver<NX, NU>> qp_;
   std::unique_ptr<qp::Problem<NX, NU>> problem_;
   qp::Solution<NX, NU> solution_;
+  std::vector<qp::Vec<NX>> zero_states_;
+  std::vector<qp::Vec<NU>> zero_inputs_;
 };
 
 }  // namespace fg::control::nmpc

@@ -12,7 +12,7 @@
 // Infeasibility: the embedding drives tau -> 0, kappa > 0 on infeasible problems. Once
 // kappa > tau, the iterate's (y, lam) is tested as a Farkas certificate and its z as a ray of
 // unboundedness (Residual::primal_infeasible / dual_infeasible, Settings::infeasibility_tolerance).
-#include "common/control/qp/qp_bounds.h"
+#include "common/control/qp/qp_masks.h"
 #include "common/control/qp/qp_problem.h"
 #include "common/control/qp/qp_residual.h"
 #include "common/control/qp/qp_types.h"
@@ -24,7 +24,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <vector>
 
 namespace fg::control::qp {
@@ -55,22 +54,21 @@ class IpmSolver {
   bool cold_start(const Problem<NX, NU>& p);
   void warm_start(const Problem<NX, NU>& p, const std::vector<Vec<NX>>& x, const std::vector<Vec<NU>>& u);
   void balance_kappa();
-  void build_tau_rhs(const Problem<NX, NU>& p);
+  void build_data_rhs(const Problem<NX, NU>& p);
   void build_rhs(double eta, double sigma_mu, const Variable<NX, NU>* affine);
   bool direction(const Problem<NX, NU>& p, const KktVector<NX, NU>& a, Variable<NX, NU>* d);
-  bool refine(const Problem<NX, NU>& p, const KktVector<NX, NU>& a, Variable<NX, NU>* d);
   double phi(const Problem<NX, NU>& p, const Variable<NX, NU>& d) const;
-  double tau_denominator(const Problem<NX, NU>& p) const;
+  void tau_direction(const Problem<NX, NU>& p);
   void extract(Status status, int iterations, Solution<NX, NU>* out) const;
   template <typename F>
   void for_each_pair(F f);
 
   Dimensions dims_;
   Settings settings_;
-  FiniteBounds<NX, NU> bounds_;
-  Variable<NX, NU> v_, dir_, affine_, sol1_, sol2_, correction_;
-  Residual<NX, NU> res_, newton_res_;
-  KktVector<NX, NU> rhs_, rhs_tau_, rhs_refine_;
+  Masks<NX, NU> masks_;
+  Variable<NX, NU> v_, dir_, affine_, sol1_, sol2_, ray_offset_;
+  Residual<NX, NU> res_;
+  KktVector<NX, NU> rhs_, rhs_data_, rhs_ray_;
   RiccatiSolver<NX, NU> linsys_;
   Eigen::VectorXd scratch_;  // one stage's rows (warm start)
   int pairs_ = 1;            // complementarity pairs, tau kappa included
@@ -84,18 +82,17 @@ template <int NX, int NU>
 IpmSolver<NX, NU>::IpmSolver(const Dimensions& dims, const Settings& settings)
     : dims_(dims),
       settings_(settings),
-      bounds_(std::max(dims.horizon(), 0)),
+      masks_(dims),
       v_(dims),
       dir_(dims),
       affine_(dims),
       sol1_(dims),
       sol2_(dims),
-      correction_(dims),
+      ray_offset_(dims),
       res_(dims),
-      newton_res_(dims),
       rhs_(dims),
-      rhs_tau_(dims),
-      rhs_refine_(dims),
+      rhs_data_(dims),
+      rhs_ray_(dims),
       linsys_(dims),
       scratch_(Eigen::VectorXd::Zero(std::max(
           dims.soft_rows.empty() ? 0 : *std::max_element(dims.soft_rows.begin(), dims.soft_rows.end()),
@@ -139,11 +136,11 @@ Status IpmSolver<NX, NU>::run(const Problem<NX, NU>& p, const std::vector<Vec<NX
   }
   if (!out->fits(dims_)) out->resize(dims_);
 
-  bounds_.assign(p);
-  pairs_ = 1 + bounds_.count;
-  for (std::size_t i = 0; i < dims_.soft_rows.size(); ++i) pairs_ += 2 * dims_.soft_rows[i] + dims_.hard_rows[i];
-  res_.prepare(p, bounds_);
-  build_tau_rhs(p);
+  masks_.assign(p);
+  pairs_ = 1 + masks_.pairs;
+  for (std::size_t i = 0; i < dims_.soft_rows.size(); ++i) pairs_ += dims_.soft_rows[i] + dims_.hard_rows[i];
+  res_.prepare(p, masks_);
+  build_data_rhs(p);
   linsys_.reset_regularizations();
   if (x != nullptr) {
     warm_start(p, *x, *u);
@@ -155,17 +152,13 @@ Status IpmSolver<NX, NU>::run(const Problem<NX, NU>& p, const std::vector<Vec<NX
   const double eps = settings_.tolerance;
   int iter = 0;
   for (;; ++iter) {
-    res_.evaluate(p, bounds_, v_);
+    res_.evaluate(p, masks_, v_);
     const auto& s = res_.sum;
     if (!std::isfinite(s.dual + s.eq + s.ineq + s.comp + res_.r.gap) || !(v_.tau > 0.0) || !std::isfinite(v_.kappa)) {
       status = Status::kNumericalFailure;
       break;
     }
     const Residuals rel = res_.relative(v_.tau);
-#ifdef FG_QP_TRACE
-    std::fprintf(stderr, "it %2d stat %.2e dyn %.2e ineq %.2e comp %.2e tau %.3e kappa %.3e gap %.2e\n", iter,
-                 rel.stationarity, rel.dynamics, rel.inequality, rel.complementarity, v_.tau, v_.kappa, res_.r.gap);
-#endif
     if (rel.stationarity <= eps && rel.dynamics <= eps && rel.inequality <= eps && rel.complementarity <= eps) {
       status = Status::kSolved;
       break;
@@ -185,60 +178,49 @@ Status IpmSolver<NX, NU>::run(const Problem<NX, NU>& p, const std::vector<Vec<NX
       status = Status::kMaxIterations;
       break;
     }
-    if (!linsys_.factor(p, v_, settings_.regularization)) {
+    if (!linsys_.factor(p, masks_, v_, settings_.regularization)) {
       status = Status::kNumericalFailure;
       break;
     }
-    // The tau-direction of the Newton system: K sol2 = (-q, -f, -b, 0), same for both steps.
-    linsys_.solve(p, bounds_, v_, rhs_tau_, &sol2_);
-    denominator_ = tau_denominator(p);
+    tau_direction(p);
     const double mu = v_.complementarity() / pairs_;
     // Predictor (affine scaling): eta = 1, sigma = 0.
     build_rhs(1.0, 0.0, nullptr);
-    if (!direction(p, rhs_, &affine_) || !refine(p, rhs_, &affine_)) {
+    if (!direction(p, rhs_, &affine_)) {
       status = Status::kNumericalFailure;
       break;
     }
-    const double alpha_aff = std::min(1.0, v_.max_step(affine_));
+    const double alpha_aff = std::min(1.0, v_.max_step(affine_, masks_));
     const double mu_aff = v_.complementarity(alpha_aff, affine_) / pairs_;
     // Mehrotra centering sigma = (mu_aff / mu)^3; corrector with eta = 1 - sigma and the
     // second-order term dt_aff .* dlam_aff.
-    double sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
-    // Once only complementarity is left, aim at 0.1 x its tolerance instead of overshooting:
-    // lam/t of active rows, and the cancellation it brings, grows like 1/mu.
-    if (rel.stationarity <= eps && rel.dynamics <= eps && rel.inequality <= eps) {
-      const double mu_floor = 0.1 * eps * std::max(1.0, std::abs(res_.objective(v_.tau))) * v_.tau * v_.tau;
-      sigma = std::max(sigma, std::min(1.0, mu_floor / mu));
-    }
+    const double sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
     build_rhs(1.0 - sigma, sigma * mu, &affine_);
-    if (!direction(p, rhs_, &dir_) || !refine(p, rhs_, &dir_)) {
+    if (!direction(p, rhs_, &dir_)) {
       status = Status::kNumericalFailure;
       break;
     }
     // Fraction to the boundary.
-    const double alpha = std::min(1.0, settings_.step_fraction * v_.max_step(dir_));
+    const double alpha = std::min(1.0, settings_.step_fraction * v_.max_step(dir_, masks_));
     v_.axpy(alpha, dir_);
-#ifdef FG_QP_TRACE
-    std::fprintf(stderr, "   alpha_aff %.3e sigma %.3e alpha %.3e mu %.3e denom %.3e dtau %.3e\n", alpha_aff, sigma,
-                 alpha, mu, denominator_, dir_.tau);
-#endif
   }
   extract(status, iter, out);
   return status;
 }
 
-// Visits every active (margin, multiplier) pair: soft rows, slacks, hard rows, finite bounds.
+// Visits every (margin, multiplier) pair that exists: soft rows, slacks with s >= 0, hard rows,
+// finite bounds.
 template <int NX, int NU>
 template <typename F>
 void IpmSolver<NX, NU>::for_each_pair(F f) {
   for (std::size_t i = 0; i < v_.stages.size(); ++i) {
     auto& vi = v_.stages[i];
+    const auto& b = masks_.stages[i];
     for (Eigen::Index j = 0; j < vi.s.size(); ++j) {
       f(vi.t_soft(j), vi.lam_soft(j));
-      f(vi.s(j), vi.lam_slack(j));
+      if (b.slack_bound(j) > 0.0) f(vi.s(j), vi.lam_slack(j));
     }
     for (Eigen::Index j = 0; j < vi.t_hard.size(); ++j) f(vi.t_hard(j), vi.lam_hard(j));
-    const auto& b = bounds_.stages[i];
     for (int j = 0; j < NU; ++j) {
       if (b.has_lb(j) > 0.0) f(vi.t_lb(j), vi.lam_lb(j));
       if (b.has_ub(j) > 0.0) f(vi.t_ub(j), vi.lam_ub(j));
@@ -247,8 +229,8 @@ void IpmSolver<NX, NU>::for_each_pair(F f) {
 }
 
 // Cold start: the Newton system at t = lam = s = lam_slack = 1 with right-hand side
-// (-q, -f, -b, 0) gives z = argmin 1/2 z'Pz + q'z + 1/2 ||C z + b||^2 s.t. F z + f = 0 and
-// t = -(C z + b) = -lam; both are then shifted into the interior (Mehrotra's LP heuristic).
+// (-q, -f, -b, 0) gives z = argmin 1/2 z'Pz + q'z + 1/2 ||C z + b||^2 s.t. F z + f = 0 (so the
+// dynamics hold from the start) and its margins t = -(C z + b).
 template <int NX, int NU>
 bool IpmSolver<NX, NU>::cold_start(const Problem<NX, NU>& p) {
   for (std::size_t i = 0; i < v_.stages.size(); ++i) {
@@ -257,42 +239,41 @@ bool IpmSolver<NX, NU>::cold_start(const Problem<NX, NU>& p) {
     vi.u.setZero();
     vi.y.setZero();
     vi.s.setOnes();
-    vi.lam_slack.setOnes();
+    vi.lam_slack = masks_.stages[i].slack_bound;
     vi.t_soft.setOnes();
     vi.lam_soft.setOnes();
     vi.t_hard.setOnes();
     vi.lam_hard.setOnes();
     vi.t_lb.setOnes();
     vi.t_ub.setOnes();
-    vi.lam_lb = bounds_.stages[i].has_lb;
-    vi.lam_ub = bounds_.stages[i].has_ub;
+    vi.lam_lb = masks_.stages[i].has_lb;
+    vi.lam_ub = masks_.stages[i].has_ub;
   }
   v_.tau = 1.0;
   v_.kappa = 1.0;
-  if (!linsys_.factor(p, v_, settings_.regularization)) return false;
-  linsys_.solve(p, bounds_, v_, rhs_tau_, &sol2_);
+  if (!linsys_.factor(p, masks_, v_, settings_.regularization)) return false;
+  linsys_.solve(p, masks_, v_, rhs_data_, &sol2_);
   for (std::size_t i = 0; i < v_.stages.size(); ++i) {
     auto& vi = v_.stages[i];
     const auto& di = sol2_.stages[i];
-    const auto& b = bounds_.stages[i];
+    const auto& b = masks_.stages[i];
     vi.x = di.x;
     vi.u = di.u;
     vi.y = di.y;
     vi.s = di.s;
-    vi.lam_slack = di.lam_slack;
     vi.t_soft = di.t_soft;
-    vi.lam_soft = di.lam_soft;
     vi.t_hard = di.t_hard;
-    vi.lam_hard = di.lam_hard;
-    // Dormant pairs of infinite bounds stay (1, 0).
+    // Dormant pairs of infinite bounds stay (1, 0); the multipliers are set below.
     vi.t_lb = (b.has_lb.array() > 0.0).select(di.t_lb, 1.0);
     vi.t_ub = (b.has_ub.array() > 0.0).select(di.t_ub, 1.0);
-    vi.lam_lb = b.has_lb.cwiseProduct(di.lam_lb);
-    vi.lam_ub = b.has_ub.cwiseProduct(di.lam_ub);
+    vi.lam_lb.setZero();
+    vi.lam_ub.setZero();
   }
-  // Per pair: t = max(t, theta), lam = theta^2 / t (theta = 1).
+  // Into the interior pair by pair: t = max(t, 1), lam = 1 / t (rows that z violates start at
+  // t = lam = 1, the others with their margin and a small multiplier).
   for_each_pair([](double& t, double& l) {
-    t = std::max(t, 1.0); l = 0.1 / t;
+    t = std::max(t, 1.0);
+    l = 1.0 / t;
   });
   balance_kappa();
   return true;
@@ -302,31 +283,40 @@ template <int NX, int NU>
 void IpmSolver<NX, NU>::warm_start(const Problem<NX, NU>& p, const std::vector<Vec<NX>>& x,
                                    const std::vector<Vec<NU>>& u) {
   const double delta = settings_.warm_start_margin;
+  const double mu = delta * delta;
   const int n = p.horizon();
-  // Margins from the guess, pushed to >= delta; inactive rows get lam = delta^2 / t.
-  const auto inactive = [delta](double t) { return delta * delta / t; };
-  // Soft rows: s = max(row, 0) + delta; the slack stationarity rs s + sigma = lam_soft + lam_slack
-  // gives the multiplier of whichever of the two is active.
-  const auto soft = [&](const Eigen::Ref<const Eigen::VectorXd>& row, const Eigen::VectorXd& rs, const Eigen::VectorXd& sigma,
-                        StageVariable<NX, NU>& vi) {
+  // Every pair starts with t lam = mu (centred): a pair whose guessed margin t_guess is >= delta
+  // keeps it, with lam = mu / t; the others get lam = max(estimate, delta), t = max(t_guess,
+  // mu / lam). The primal guess itself is kept, so the only residual this leaves is t - t_guess.
+  const auto pair = [delta, mu](double t_guess, double lam_estimate, double& t, double& lam) {
+    if (t_guess >= delta) {
+      t = t_guess;
+      lam = mu / t;
+    } else {
+      lam = std::max(lam_estimate, delta);
+      t = std::max(t_guess, mu / lam);
+    }
+  };
+  // Soft rows: s = max(row, 0) and the slack stationarity rs s + sigma = lam_soft + lam_slack
+  // gives the estimate of whichever of the two pairs is active.
+  const auto soft = [&](const Eigen::Ref<const Eigen::VectorXd>& row, const Eigen::VectorXd& rs,
+                        const Eigen::VectorXd& sigma, const Eigen::VectorXd& slack_bound, StageVariable<NX, NU>& vi) {
     for (Eigen::Index j = 0; j < row.size(); ++j) {
-      vi.s(j) = std::max(row(j), 0.0) + delta;
-      vi.t_soft(j) = vi.s(j) - row(j);
-      const double g = std::max(rs(j) * vi.s(j) + sigma(j), delta);
-      const bool active = row(j) > 0.0;
-      vi.lam_soft(j) = active ? g : inactive(vi.t_soft(j));
-      vi.lam_slack(j) = active ? inactive(vi.s(j)) : g;
+      const bool violated = row(j) > 0.0;
+      const double g = rs(j) * std::max(row(j), 0.0) + sigma(j);
+      vi.s(j) = std::max(row(j), 0.0);
+      vi.lam_slack(j) = 0.0;
+      if (slack_bound(j) > 0.0) pair(vi.s(j), violated ? 0.0 : g, vi.s(j), vi.lam_slack(j));
+      pair(vi.s(j) - row(j), violated ? g : 0.0, vi.t_soft(j), vi.lam_soft(j));
     }
   };
   const auto hard = [&](const Eigen::Ref<const Eigen::VectorXd>& row, StageVariable<NX, NU>& vi) {
-    for (Eigen::Index j = 0; j < row.size(); ++j) {
-      vi.t_hard(j) = std::max(-row(j), delta);
-      vi.lam_hard(j) = inactive(vi.t_hard(j));
-    }
+    for (Eigen::Index j = 0; j < row.size(); ++j) pair(-row(j), 0.0, vi.t_hard(j), vi.lam_hard(j));
   };
   for (int i = 0; i <= n; ++i) {
     auto& vi = v_.stages[static_cast<std::size_t>(i)];
-    vi.x = x[static_cast<std::size_t>(i)];
+    vi.x = i == 0 ? Vec<NX>(p.x0) : Vec<NX>(p.stages[static_cast<std::size_t>(i) - 1].A * v_.stages[static_cast<std::size_t>(i) - 1].x + p.stages[static_cast<std::size_t>(i) - 1].B * v_.stages[static_cast<std::size_t>(i) - 1].u + p.stages[static_cast<std::size_t>(i) - 1].d);
+    (void)x;
     if (i < n) {
       const auto& st = p.stages[static_cast<std::size_t>(i)];
       vi.u = u[static_cast<std::size_t>(i)];
@@ -334,7 +324,7 @@ void IpmSolver<NX, NU>::warm_start(const Problem<NX, NU>& p, const std::vector<V
       soft_row.noalias() = st.E * vi.x;
       soft_row.noalias() += st.L * vi.u;
       soft_row += st.c;
-      soft(soft_row, st.rs, st.sigma, vi);
+      soft(soft_row, st.rs, st.sigma, masks_.stages[static_cast<std::size_t>(i)].slack_bound, vi);
       auto hard_row = scratch_.head(st.h.size());
       hard_row.noalias() = st.G * vi.x;
       hard_row.noalias() += st.H * vi.u;
@@ -345,7 +335,7 @@ void IpmSolver<NX, NU>::warm_start(const Problem<NX, NU>& p, const std::vector<V
       auto soft_row = scratch_.head(tn.c.size());
       soft_row.noalias() = tn.E * vi.x;
       soft_row += tn.c;
-      soft(soft_row, tn.rs, tn.sigma, vi);
+      soft(soft_row, tn.rs, tn.sigma, masks_.stages[static_cast<std::size_t>(i)].slack_bound, vi);
       auto hard_row = scratch_.head(tn.h.size());
       hard_row.noalias() = tn.G * vi.x;
       hard_row += tn.h;
@@ -363,7 +353,7 @@ void IpmSolver<NX, NU>::warm_start(const Problem<NX, NU>& p, const std::vector<V
   }
   for (int i = n - 1; i >= 0; --i) {
     const auto& st = p.stages[static_cast<std::size_t>(i)];
-    const auto& b = bounds_.stages[static_cast<std::size_t>(i)];
+    const auto& b = masks_.stages[static_cast<std::size_t>(i)];
     auto& vi = v_.stages[static_cast<std::size_t>(i)];
     const auto& yn = v_.stages[static_cast<std::size_t>(i) + 1].y;
     Vec<NU> gu = st.S * vi.x + st.R * vi.u + st.r + st.B.transpose() * yn;
@@ -381,16 +371,8 @@ void IpmSolver<NX, NU>::warm_start(const Problem<NX, NU>& p, const std::vector<V
       vi.lam_lb(j) = 0.0;
       vi.t_ub(j) = 1.0;
       vi.lam_ub(j) = 0.0;
-      if (b.has_lb(j) > 0.0) {
-        const double t = vi.u(j) - b.lb(j);
-        vi.t_lb(j) = std::max(t, delta);
-        vi.lam_lb(j) = t < delta ? std::max(gu(j), delta) : inactive(vi.t_lb(j));
-      }
-      if (b.has_ub(j) > 0.0) {
-        const double t = b.ub(j) - vi.u(j);
-        vi.t_ub(j) = std::max(t, delta);
-        vi.lam_ub(j) = t < delta ? std::max(-gu(j), delta) : inactive(vi.t_ub(j));
-      }
+      if (b.has_lb(j) > 0.0) pair(vi.u(j) - b.lb(j), gu(j), vi.t_lb(j), vi.lam_lb(j));
+      if (b.has_ub(j) > 0.0) pair(b.ub(j) - vi.u(j), -gu(j), vi.t_ub(j), vi.lam_ub(j));
     }
   }
   v_.tau = 1.0;
@@ -406,30 +388,30 @@ void IpmSolver<NX, NU>::balance_kappa() {
   if (!(v_.kappa > 0.0)) v_.kappa = 1.0;
 }
 
-// (-q, -f, -b, 0): the coefficients of dtau in the Newton system.
+// (-q, -f, -b, 0): the coefficients of dtau in the Newton system (the cold start solves with it).
 template <int NX, int NU>
-void IpmSolver<NX, NU>::build_tau_rhs(const Problem<NX, NU>& p) {
+void IpmSolver<NX, NU>::build_data_rhs(const Problem<NX, NU>& p) {
   const int n = p.horizon();
-  rhs_tau_.stages[0].eq = -p.x0;
+  rhs_data_.stages[0].eq = -p.x0;
   for (int i = 0; i < n; ++i) {
     const auto& st = p.stages[static_cast<std::size_t>(i)];
-    const auto& b = bounds_.stages[static_cast<std::size_t>(i)];
-    auto& a = rhs_tau_.stages[static_cast<std::size_t>(i)];
+    const auto& b = masks_.stages[static_cast<std::size_t>(i)];
+    auto& a = rhs_data_.stages[static_cast<std::size_t>(i)];
     a.dual_x = -st.q;
     a.dual_u = -st.r;
     a.dual_s = -st.sigma;
-    rhs_tau_.stages[static_cast<std::size_t>(i) + 1].eq = -st.d;
+    rhs_data_.stages[static_cast<std::size_t>(i) + 1].eq = -st.d;
     a.ineq_soft = -st.c;
     a.ineq_hard = -st.h;
     a.ineq_lb = -b.lb;
     a.ineq_ub = b.ub;
   }
-  auto& a = rhs_tau_.stages[static_cast<std::size_t>(n)];
+  auto& a = rhs_data_.stages[static_cast<std::size_t>(n)];
   a.dual_x = -p.terminal.q;
   a.dual_s = -p.terminal.sigma;
   a.ineq_soft = -p.terminal.c;
   a.ineq_hard = -p.terminal.h;
-  for (auto& st : rhs_tau_.stages) {
+  for (auto& st : rhs_data_.stages) {
     st.comp_soft.setZero();
     st.comp_slack.setZero();
     st.comp_hard.setZero();
@@ -445,7 +427,7 @@ template <int NX, int NU>
 void IpmSolver<NX, NU>::build_rhs(double eta, double sigma_mu, const Variable<NX, NU>* affine) {
   for (std::size_t i = 0; i < rhs_.stages.size(); ++i) {
     const auto& r = res_.r.stages[i];
-    const auto& b = bounds_.stages[i];
+    const auto& b = masks_.stages[i];
     auto& a = rhs_.stages[i];
     a.dual_x = -eta * r.dual_x;
     a.dual_u = -eta * r.dual_u;
@@ -456,7 +438,7 @@ void IpmSolver<NX, NU>::build_rhs(double eta, double sigma_mu, const Variable<NX
     a.ineq_lb = -eta * r.ineq_lb;
     a.ineq_ub = -eta * r.ineq_ub;
     a.comp_soft.array() = sigma_mu - r.comp_soft.array();
-    a.comp_slack.array() = sigma_mu - r.comp_slack.array();
+    a.comp_slack = sigma_mu * b.slack_bound - r.comp_slack;
     a.comp_hard.array() = sigma_mu - r.comp_hard.array();
     a.comp_lb = sigma_mu * b.has_lb - r.comp_lb;
     a.comp_ub = sigma_mu * b.has_ub - r.comp_ub;
@@ -479,56 +461,12 @@ void IpmSolver<NX, NU>::build_rhs(double eta, double sigma_mu, const Variable<NX
 //   kappa dtau + tau dkappa = a_comp_tau.
 template <int NX, int NU>
 bool IpmSolver<NX, NU>::direction(const Problem<NX, NU>& p, const KktVector<NX, NU>& a, Variable<NX, NU>* d) {
-  linsys_.solve(p, bounds_, v_, a, &sol1_);
+  linsys_.solve(p, masks_, v_, a, &sol1_);
   const double dtau = (a.gap - a.comp_tau / v_.tau - phi(p, sol1_)) / denominator_;
   if (!std::isfinite(dtau)) return false;
   d->assign_sum(sol1_, dtau, sol2_);
   d->tau = dtau;
   d->kappa = (a.comp_tau - v_.kappa * dtau) / v_.tau;
-  return true;
-}
-
-// One step of iterative refinement on the unreduced Newton system: d += K^-1 (a - K d). Near the
-// solution lam/t is huge for active rows and the multipliers' directions lose digits to
-// cancellation (dlam = D (C dz + ...)); the residual of that error is small, so one correction
-// restores the accuracy.
-template <int NX, int NU>
-bool IpmSolver<NX, NU>::refine(const Problem<NX, NU>& p, const KktVector<NX, NU>& a, Variable<NX, NU>* d) {
-  newton_res_.apply(p, bounds_, *d);
-  for (std::size_t i = 0; i < rhs_refine_.stages.size(); ++i) {
-    const auto& k = newton_res_.r.stages[i];
-    const auto& ai = a.stages[i];
-    const auto& vi = v_.stages[i];
-    const auto& di = d->stages[i];
-    auto& e = rhs_refine_.stages[i];
-    e.dual_x = ai.dual_x - k.dual_x;
-    e.dual_u = ai.dual_u - k.dual_u;
-    e.dual_s = ai.dual_s - k.dual_s;
-    e.eq = ai.eq - k.eq;
-    e.ineq_soft = ai.ineq_soft - k.ineq_soft;
-    e.ineq_hard = ai.ineq_hard - k.ineq_hard;
-    e.ineq_lb = ai.ineq_lb - k.ineq_lb;
-    e.ineq_ub = ai.ineq_ub - k.ineq_ub;
-    // comp rows of the Newton matrix: lam .* dt + t .* dlam.
-    e.comp_soft = ai.comp_soft - vi.lam_soft.cwiseProduct(di.t_soft) - vi.t_soft.cwiseProduct(di.lam_soft);
-    e.comp_slack = ai.comp_slack - vi.lam_slack.cwiseProduct(di.s) - vi.s.cwiseProduct(di.lam_slack);
-    e.comp_hard = ai.comp_hard - vi.lam_hard.cwiseProduct(di.t_hard) - vi.t_hard.cwiseProduct(di.lam_hard);
-    e.comp_lb = ai.comp_lb - vi.lam_lb.cwiseProduct(di.t_lb) - vi.t_lb.cwiseProduct(di.lam_lb);
-    e.comp_ub = ai.comp_ub - vi.lam_ub.cwiseProduct(di.t_ub) - vi.t_ub.cwiseProduct(di.lam_ub);
-  }
-  rhs_refine_.gap = a.gap - (phi(p, *d) - res_.sum.zPz / (v_.tau * v_.tau) * d->tau + d->kappa);
-  rhs_refine_.comp_tau = a.comp_tau - (v_.kappa * d->tau + v_.tau * d->kappa);
-  if (!direction(p, rhs_refine_, &correction_)) return false;
-  d->axpy(1.0, correction_);
-#ifdef FG_QP_TRACE
-  {
-    double before = 0, after = 0;
-    for (auto& e : rhs_refine_.stages) before = std::max({before, e.dual_x.cwiseAbs().maxCoeff(), e.dual_u.cwiseAbs().maxCoeff()});
-    newton_res_.apply(p, bounds_, *d);
-    for (std::size_t i = 0; i < rhs_refine_.stages.size(); ++i) after = std::max({after, (a.stages[i].dual_x - newton_res_.r.stages[i].dual_x).cwiseAbs().maxCoeff(), (a.stages[i].dual_u - newton_res_.r.stages[i].dual_u).cwiseAbs().maxCoeff()});
-    std::fprintf(stderr, "   refine dual residual %.2e -> %.2e\n", before, after);
-  }
-#endif
   return true;
 }
 
@@ -540,7 +478,7 @@ double IpmSolver<NX, NU>::phi(const Problem<NX, NU>& p, const Variable<NX, NU>& 
   double sum = -p.x0.dot(d.stages[0].y);
   for (int i = 0; i < n; ++i) {
     const auto& st = p.stages[static_cast<std::size_t>(i)];
-    const auto& b = bounds_.stages[static_cast<std::size_t>(i)];
+    const auto& b = masks_.stages[static_cast<std::size_t>(i)];
     const auto& di = d.stages[static_cast<std::size_t>(i)];
     sum += (two_tau * res_.Pz_x[static_cast<std::size_t>(i)] + st.q).dot(di.x) +
            (two_tau * res_.Pz_u[static_cast<std::size_t>(i)] + st.r).dot(di.u) +
@@ -556,35 +494,64 @@ double IpmSolver<NX, NU>::phi(const Problem<NX, NU>& p, const Variable<NX, NU>& 
   return sum;
 }
 
-// Denominator of dtau: phi(sol2) - z'Pz/tau^2 - kappa/tau, evaluated in the equivalent form
-// -(||dz2 - z/tau||_P^2 + sum lam/t dt2^2 + kappa/tau) that the Newton system implies (< 0).
+// The dtau-direction sol2 = K^-1 (-q, -f, -b, 0), same for both steps, and the denominator of
+// dtau. Near the solution sol2 is close to the ray v / tau (the embedding is homogeneous), and
+// solving for it directly would lose its margins to cancellation (dt2 = -b - C dz2 with
+// lam/t huge). Since K (v / tau) = (r_dual/tau - q, r_eq/tau - f, r_ineq/tau - b, 2 t.*lam/tau),
+// sol2 = v / tau + delta with K delta = -(r_dual, r_eq, r_ineq, 2 t.*lam) / tau, delta small.
+// The denominator phi(sol2) - z'Pz/tau^2 - kappa/tau equals, by the Newton system,
+// -(||dz2 - z/tau||_P^2 + sum lam/t dt2^2 + kappa/tau) = -(||delta_z||_P^2 + ... ) < 0.
 template <int NX, int NU>
-double IpmSolver<NX, NU>::tau_denominator(const Problem<NX, NU>& p) const {
+void IpmSolver<NX, NU>::tau_direction(const Problem<NX, NU>& p) {
   const double inv_tau = 1.0 / v_.tau;
+  for (std::size_t i = 0; i < rhs_ray_.stages.size(); ++i) {
+    const auto& r = res_.r.stages[i];
+    auto& a = rhs_ray_.stages[i];
+    a.dual_x = -inv_tau * r.dual_x;
+    a.dual_u = -inv_tau * r.dual_u;
+    a.dual_s = -inv_tau * r.dual_s;
+    a.eq = -inv_tau * r.eq;
+    a.ineq_soft = -inv_tau * r.ineq_soft;
+    a.ineq_hard = -inv_tau * r.ineq_hard;
+    a.ineq_lb = -inv_tau * r.ineq_lb;
+    a.ineq_ub = -inv_tau * r.ineq_ub;
+    a.comp_soft = -2.0 * inv_tau * r.comp_soft;
+    a.comp_slack = -2.0 * inv_tau * r.comp_slack;
+    a.comp_hard = -2.0 * inv_tau * r.comp_hard;
+    a.comp_lb = -2.0 * inv_tau * r.comp_lb;
+    a.comp_ub = -2.0 * inv_tau * r.comp_ub;
+  }
+  linsys_.solve(p, masks_, v_, rhs_ray_, &ray_offset_);
+  sol2_.assign_sum(ray_offset_, inv_tau, v_);
   const int n = p.horizon();
   const auto diag = [](const Eigen::VectorXd& l, const Eigen::VectorXd& t, const Eigen::VectorXd& dt) {
     return (l.array() * dt.array().square() / t.array()).sum();
   };
   double sum = 0.0;
   for (int i = 0; i <= n; ++i) {
-    const auto& vi = v_.stages[static_cast<std::size_t>(i)];
-    const auto& di = sol2_.stages[static_cast<std::size_t>(i)];
-    const Vec<NX> ex = di.x - inv_tau * vi.x;
-    const Eigen::VectorXd& rs = i < n ? p.stages[static_cast<std::size_t>(i)].rs : p.terminal.rs;
-    sum += (rs.array() * (di.s - inv_tau * vi.s).array().square()).sum();
-    sum += diag(vi.lam_soft, vi.t_soft, di.t_soft) + diag(vi.lam_slack, vi.s, di.s) +
-           diag(vi.lam_hard, vi.t_hard, di.t_hard);
+    const auto k = static_cast<std::size_t>(i);
+    const auto& vi = v_.stages[k];
+    const auto& m = masks_.stages[k];
+    const auto& e = ray_offset_.stages[k];
+    auto& di = sol2_.stages[k];
+    // Dormant bound margins are no part of the ray.
+    di.t_lb = m.has_lb.cwiseProduct(di.t_lb);
+    di.t_ub = m.has_ub.cwiseProduct(di.t_ub);
+    const Eigen::VectorXd& rs = i < n ? p.stages[k].rs : p.terminal.rs;
+    sum += (rs.array() * e.s.array().square()).sum();
+    sum += diag(vi.lam_soft, vi.t_soft, di.t_soft) + diag(vi.lam_hard, vi.t_hard, di.t_hard) +
+           ((m.slack_bound.array() > 0.0).select(vi.lam_slack.array() * di.s.array().square() / vi.s.array(), 0.0))
+               .sum();
     if (i < n) {
-      const auto& st = p.stages[static_cast<std::size_t>(i)];
-      const Vec<NU> eu = di.u - inv_tau * vi.u;
-      sum += ex.dot(st.Q * ex) + 2.0 * eu.dot(st.S * ex) + eu.dot(st.R * eu);
+      const auto& st = p.stages[k];
+      sum += e.x.dot(st.Q * e.x) + 2.0 * e.u.dot(st.S * e.x) + e.u.dot(st.R * e.u);
       sum += (vi.lam_lb.array() * di.t_lb.array().square() / vi.t_lb.array()).sum() +
              (vi.lam_ub.array() * di.t_ub.array().square() / vi.t_ub.array()).sum();
     } else {
-      sum += ex.dot(p.terminal.Q * ex);
+      sum += e.x.dot(p.terminal.Q * e.x);
     }
   }
-  return -(sum + v_.kappa * inv_tau);
+  denominator_ = -(sum + v_.kappa * inv_tau);
 }
 
 template <int NX, int NU>

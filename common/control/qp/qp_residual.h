@@ -11,7 +11,7 @@
 //   comp    : t .* lam = 0, s .* lam_slack = 0, tau kappa = 0,  t, lam, s, lam_slack, tau, kappa >= 0.
 // At tau > 0 this is the KKT system of the QP scaled by tau; tau -> 0 with kappa > 0 gives a
 // certificate of infeasibility (b'lam + f'y > 0) or of unboundedness (q'z < 0).
-#include "common/control/qp/qp_bounds.h"
+#include "common/control/qp/qp_masks.h"
 #include "common/control/qp/qp_problem.h"
 #include "common/control/qp/qp_types.h"
 #include "common/control/qp/qp_variable.h"
@@ -60,8 +60,7 @@ struct KktVector {
 // Norms and inner products gathered while evaluating the residual (infinity norms).
 struct ResidualSummary {
   double dual = 0.0, eq = 0.0, ineq = 0.0;  // residual norms
-  double comp = 0.0;      // sum of t lam, tau kappa included
-  double comp_max = 0.0;  // max of t lam over the QP's pairs
+  double comp = 0.0;                         // sum of t lam, tau kappa included
   double Pz = 0.0;       // ||P z||
   double FtyCtl = 0.0;   // ||F'y + C'lam|| (the Farkas certificate residual)
   double Fz = 0.0;       // ||F z||
@@ -88,7 +87,7 @@ class Residual {
     for (int rows : dims.soft_rows) Pz_s.emplace_back(Eigen::VectorXd::Zero(rows));
   }
 
-  void prepare(const Problem<NX, NU>& p, const FiniteBounds<NX, NU>& bounds) {
+  void prepare(const Problem<NX, NU>& p, const Masks<NX, NU>& masks) {
     norm_q = p.terminal.q.template lpNorm<Eigen::Infinity>();
     norm_f = p.x0.template lpNorm<Eigen::Infinity>();
     norm_b = std::max(inf_norm(p.terminal.c), inf_norm(p.terminal.h));
@@ -97,25 +96,18 @@ class Residual {
       norm_q = std::max({norm_q, st.q.template lpNorm<Eigen::Infinity>(), st.r.template lpNorm<Eigen::Infinity>(),
                          inf_norm(st.sigma)});
       norm_f = std::max(norm_f, st.d.template lpNorm<Eigen::Infinity>());
-      norm_b = std::max({norm_b, inf_norm(st.c), inf_norm(st.h), bounds.stages[i].lb.template lpNorm<Eigen::Infinity>(),
-                         bounds.stages[i].ub.template lpNorm<Eigen::Infinity>()});
+      norm_b = std::max({norm_b, inf_norm(st.c), inf_norm(st.h), masks.stages[i].lb.template lpNorm<Eigen::Infinity>(),
+                         masks.stages[i].ub.template lpNorm<Eigen::Infinity>()});
     }
     norm_q = std::max(norm_q, inf_norm(p.terminal.sigma));
   }
 
   // Residual of the embedding at v (the equations of the header comment).
-  void evaluate(const Problem<NX, NU>& p, const FiniteBounds<NX, NU>& bounds, const Variable<NX, NU>& v) {
-    rows(p, bounds, v);
+  void evaluate(const Problem<NX, NU>& p, const Masks<NX, NU>& masks, const Variable<NX, NU>& v) {
+    rows(p, masks, v);
     r.gap = sum.zPz / v.tau + sum.qz - sum.fy - sum.blam + v.kappa;
     r.comp_tau = v.tau * v.kappa;
     sum.comp += r.comp_tau;
-  }
-
-  // The linear rows (dual, eq, ineq) of the Newton matrix applied to a direction d, its dtau
-  // included (d.tau multiplies q, f, b exactly as tau does). The comp rows and the gap are not
-  // those of the Newton matrix and are left to the caller.
-  void apply(const Problem<NX, NU>& p, const FiniteBounds<NX, NU>& bounds, const Variable<NX, NU>& d) {
-    rows(p, bounds, d);
   }
 
   // Relative residuals of the QP's point v / tau (what Settings::tolerance is compared with).
@@ -124,7 +116,7 @@ class Residual {
     out.stationarity = sum.dual / tau / (1.0 + std::max({norm_q, sum.Pz / tau, sum.FtyCtl / tau}));
     out.dynamics = sum.eq / tau / (1.0 + std::max(norm_f, sum.Fz_terms / tau));
     out.inequality = sum.ineq / tau / (1.0 + std::max({norm_b, sum.Cz / tau, sum.t / tau}));
-    out.complementarity = sum.comp_max / (tau * tau) / std::max(1.0, std::abs(objective(tau)));
+    out.complementarity = (sum.comp - r.comp_tau) / (tau * tau) / std::max(1.0, std::abs(objective(tau)));
     return out;
   }
   Residuals absolute(double tau) const {
@@ -132,7 +124,7 @@ class Residual {
     out.stationarity = sum.dual / tau;
     out.dynamics = sum.eq / tau;
     out.inequality = sum.ineq / tau;
-    out.complementarity = sum.comp_max / (tau * tau);
+    out.complementarity = (sum.comp - r.comp_tau) / (tau * tau);
     return out;
   }
   // QP cost at v / tau.
@@ -151,7 +143,7 @@ class Residual {
 
  private:
   // Every row but the gap, with the norms and inner products of `sum`.
-  void rows(const Problem<NX, NU>& p, const FiniteBounds<NX, NU>& bounds, const Variable<NX, NU>& v) {
+  void rows(const Problem<NX, NU>& p, const Masks<NX, NU>& masks, const Variable<NX, NU>& v) {
     sum = ResidualSummary{};
     const double tau = v.tau;
     const int n = p.horizon();
@@ -166,7 +158,7 @@ class Residual {
     }
     for (int i = 0; i < n; ++i) {
       const auto& st = p.stages[static_cast<std::size_t>(i)];
-      const auto& b = bounds.stages[static_cast<std::size_t>(i)];
+      const auto& b = masks.stages[static_cast<std::size_t>(i)];
       const auto& vi = v.stages[static_cast<std::size_t>(i)];
       const auto& vn = v.stages[static_cast<std::size_t>(i) + 1];
       auto& ri = r.stages[static_cast<std::size_t>(i)];
@@ -182,9 +174,9 @@ class Residual {
       Vec<NX> atx = st.A.transpose() * vn.y - vi.y;
       Vec<NU> atu = st.B.transpose() * vn.y + b.has_ub.cwiseProduct(vi.lam_ub) - b.has_lb.cwiseProduct(vi.lam_lb);
       add_rows_transposed(st.E, vi.lam_soft, atx);
-      add_rows_transposed(st.L, vi.lam_soft, atu);
       add_rows_transposed(st.G, vi.lam_hard, atx);
-      add_rows_transposed(st.H, vi.lam_hard, atu);
+      if (b.soft_on_u) add_rows_transposed(st.L, vi.lam_soft, atu);
+      if (b.hard_on_u) add_rows_transposed(st.H, vi.lam_hard, atu);
       ri.dual_x = pzx + st.q * tau + atx;
       ri.dual_u = pzu + st.r * tau + atu;
       ri.dual_s = pzs + st.sigma * tau - vi.lam_soft - vi.lam_slack;
@@ -214,8 +206,8 @@ class Residual {
         sum.fy += st.d.dot(vn.y);
       }
       // ineq rows: C z + b tau + t.
-      soft_rows(st.E, &st.L, st.c, vi, tau, ri);
-      hard_rows(st.G, &st.H, st.h, vi, tau, ri);
+      soft_rows(st.E, b.soft_on_u ? &st.L : nullptr, st.c, vi, tau, ri);
+      hard_rows(st.G, b.hard_on_u ? &st.H : nullptr, st.h, vi, tau, ri);
       const Vec<NU> lb_row = b.has_lb.cwiseProduct(-vi.u);
       const Vec<NU> ub_row = b.has_ub.cwiseProduct(vi.u);
       ri.ineq_lb = lb_row + b.lb * tau + b.has_lb.cwiseProduct(vi.t_lb);
@@ -232,7 +224,6 @@ class Residual {
       ri.comp_lb = vi.t_lb.cwiseProduct(vi.lam_lb);
       ri.comp_ub = vi.t_ub.cwiseProduct(vi.lam_ub);
       sum.comp += ri.comp_lb.sum() + ri.comp_ub.sum();
-      sum.comp_max = std::max({sum.comp_max, ri.comp_lb.maxCoeff(), ri.comp_ub.maxCoeff()});
     }
     {
       const auto& tn = p.terminal;
@@ -291,7 +282,6 @@ class Residual {
     ri.comp_soft = vi.t_soft.cwiseProduct(vi.lam_soft);
     ri.comp_slack = vi.s.cwiseProduct(vi.lam_slack);
     sum.comp += ri.comp_soft.sum() + ri.comp_slack.sum();
-    sum.comp_max = std::max({sum.comp_max, ri.comp_soft.maxCoeff(), ri.comp_slack.maxCoeff()});
   }
   // Hard rows: G x + H u + h tau + t_hard; comp t_hard .* lam_hard.
   void hard_rows(const RowBlock<NX>& G, const RowBlock<NU>* H, const Eigen::VectorXd& h, const StageVariable<NX, NU>& vi,
@@ -308,7 +298,6 @@ class Residual {
     sum.blam += h.dot(vi.lam_hard);
     ri.comp_hard = vi.t_hard.cwiseProduct(vi.lam_hard);
     sum.comp += ri.comp_hard.sum();
-    sum.comp_max = std::max(sum.comp_max, ri.comp_hard.maxCoeff());
   }
 };
 

@@ -36,12 +36,15 @@ struct Settings {
   double regularization = 1e-10;
 };
 
-// Residuals of the KKT conditions of the returned point, infinity norms.
+// Residuals of the KKT conditions of the returned point (infinity norms, gap for complementarity).
+// Relative: stationarity / (1 + max(||(q, r, sigma)||, ||P z||, ||F'y + C'lam||)),
+// dynamics / (1 + max(||(x0, d)||, ||A x||, ||B u||, ||x||)),
+// inequality / (1 + max(||(c, h, lb, ub)||, ||C z||, ||t||)), complementarity / max(1, |cost|).
 struct Residuals {
   double stationarity = 0.0;     // gradient of the Lagrangian in x, u, s
   double dynamics = 0.0;         // x_0 = x0 and (32c)
   double inequality = 0.0;       // row + margin of every inequality (margins >= 0 by construction)
-  double complementarity = 0.0;  // largest margin * multiplier
+  double complementarity = 0.0;  // duality gap: sum of margin * multiplier
 };
 
 // Solution and multipliers, with the sign convention of the Lagrangian

@@ -5,6 +5,7 @@
 // kappa >= 0 its complementary variable: the QP's point is (x, u, s, y, lambda) / tau.
 // Every inequality has a margin t >= 0 (t = -(row value)) and a multiplier lam >= 0; the slack of a
 // soft row is its own margin for s >= 0, paired with lam_slack.
+#include "common/control/qp/qp_masks.h"
 #include "common/control/qp/qp_problem.h"
 
 #include <Eigen/Core>
@@ -74,13 +75,16 @@ class Variable {
   void axpy(double alpha, const Variable& d) { assign_sum(*this, alpha, d); }
 
   // Largest alpha such that every nonnegative component stays >= 0 along d (ratio test);
-  // +inf if no component decreases.
-  double max_step(const Variable& d) const {
+  // +inf if no component decreases. Slacks without s >= 0 (masks) are free.
+  double max_step(const Variable& d, const Masks<NX, NU>& masks) const {
     double alpha = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < stages.size(); ++i) {
       const auto& v = stages[i];
       const auto& w = d.stages[i];
-      alpha = std::min(alpha, ratio(v.s, w.s));
+      const auto& bound = masks.stages[i].slack_bound;
+      for (Eigen::Index j = 0; j < v.s.size(); ++j) {
+        if (bound(j) > 0.0 && w.s(j) < 0.0) alpha = std::min(alpha, -v.s(j) / w.s(j));
+      }
       alpha = std::min(alpha, ratio(v.lam_slack, w.lam_slack));
       alpha = std::min(alpha, ratio(v.t_soft, w.t_soft));
       alpha = std::min(alpha, ratio(v.lam_soft, w.lam_soft));

@@ -12,7 +12,7 @@
 // condensing as in HPIPM): the recursion never grows with the rows or the slacks.
 // Step 2: backward Riccati recursion with a Cholesky factorisation of R + B'PB (NU x NU), then a
 // forward sweep and the recovery of the eliminated quantities.
-#include "common/control/qp/qp_bounds.h"
+#include "common/control/qp/qp_masks.h"
 #include "common/control/qp/qp_problem.h"
 #include "common/control/qp/qp_residual.h"
 #include "common/control/qp/qp_variable.h"
@@ -36,29 +36,25 @@ class RiccatiSolver {
 
   // Factorise the Newton matrix at iterate v. Returns false if R + B'PB is not positive definite
   // even after the regularisation (relative size `regularization`, used only when needed).
-  bool factor(const Problem<NX, NU>& p, const Variable<NX, NU>& v, double regularization) {
+  bool factor(const Problem<NX, NU>& p, const Masks<NX, NU>& masks, const Variable<NX, NU>& v,
+              double regularization) {
     const int n = p.horizon();
     {
       // Terminal stage: P_N = Q_N + E'D~E + G'D_h G.
       const auto& tn = p.terminal;
       auto& w = work_[static_cast<std::size_t>(n)];
-      eliminate_diagonals(tn.rs, v.stages[static_cast<std::size_t>(n)], w);
+      eliminate_diagonals(tn.rs, masks.stages[static_cast<std::size_t>(n)].slack_bound,
+                          v.stages[static_cast<std::size_t>(n)], w);
       w.P = tn.Q;
-      if (w.D_soft.size() > 0) {
-        w.DE.noalias() = w.D_soft.asDiagonal() * tn.E;
-        w.P.noalias() += tn.E.transpose() * w.DE;
-      }
-      if (w.D_hard.size() > 0) {
-        w.DG.noalias() = w.D_hard.asDiagonal() * tn.G;
-        w.P.noalias() += tn.G.transpose() * w.DG;
-      }
+      condense(tn.E, nullptr, w.D_soft, &w.P, nullptr, nullptr);
+      condense(tn.G, nullptr, w.D_hard, &w.P, nullptr, nullptr);
     }
     for (int i = n - 1; i >= 0; --i) {
       const auto& st = p.stages[static_cast<std::size_t>(i)];
       auto& w = work_[static_cast<std::size_t>(i)];
       const auto& next = work_[static_cast<std::size_t>(i) + 1];
       const auto& vi = v.stages[static_cast<std::size_t>(i)];
-      eliminate_diagonals(st.rs, vi, w);
+      eliminate_diagonals(st.rs, masks.stages[static_cast<std::size_t>(i)].slack_bound, vi, w);
       w.D_lb = vi.lam_lb.cwiseQuotient(vi.t_lb);
       w.D_ub = vi.lam_ub.cwiseQuotient(vi.t_ub);
       // Condensed stage Hessian (step 1).
@@ -66,20 +62,9 @@ class RiccatiSolver {
       Mat<NU, NX> St = st.S;
       Mat<NU, NU> Rt = st.R;
       Rt.diagonal() += w.D_lb + w.D_ub;
-      if (w.D_soft.size() > 0) {
-        w.DE.noalias() = w.D_soft.asDiagonal() * st.E;
-        w.DL.noalias() = w.D_soft.asDiagonal() * st.L;
-        Qt.noalias() += st.E.transpose() * w.DE;
-        St.noalias() += st.L.transpose() * w.DE;
-        Rt.noalias() += st.L.transpose() * w.DL;
-      }
-      if (w.D_hard.size() > 0) {
-        w.DG.noalias() = w.D_hard.asDiagonal() * st.G;
-        w.DH.noalias() = w.D_hard.asDiagonal() * st.H;
-        Qt.noalias() += st.G.transpose() * w.DG;
-        St.noalias() += st.H.transpose() * w.DG;
-        Rt.noalias() += st.H.transpose() * w.DH;
-      }
+      const auto& m = masks.stages[static_cast<std::size_t>(i)];
+      condense(st.E, m.soft_on_u ? &st.L : nullptr, w.D_soft, &Qt, &St, &Rt);
+      condense(st.G, m.hard_on_u ? &st.H : nullptr, w.D_hard, &Qt, &St, &Rt);
       // Riccati step (step 2): Rbar = R~ + B'PB, Sbar = S~ + B'PA, K = -Rbar^-1 Sbar,
       // P = Q~ + A'PA + Sbar'K.
       const Mat<NX, NX> PA = next.P * st.A;
@@ -99,7 +84,7 @@ class RiccatiSolver {
   }
 
   // Solve the Newton system for the right-hand side `a` with the factorisation at v.
-  void solve(const Problem<NX, NU>& p, const FiniteBounds<NX, NU>& bounds, const Variable<NX, NU>& v,
+  void solve(const Problem<NX, NU>& p, const Masks<NX, NU>& masks, const Variable<NX, NU>& v,
              const KktVector<NX, NU>& a, Variable<NX, NU>* d) {
     const int n = p.horizon();
     // Backward sweep: reduced right-hand sides (step 1) and p_i, k_i (step 2), with
@@ -109,7 +94,8 @@ class RiccatiSolver {
       auto& w = work_[static_cast<std::size_t>(n)];
       const auto& an = a.stages[static_cast<std::size_t>(n)];
       Vec<NX> rho_x = an.dual_x;
-      reduce_rows(tn.rs, v.stages[static_cast<std::size_t>(n)], an, w);
+      reduce_rows(tn.rs, masks.stages[static_cast<std::size_t>(n)].slack_bound, v.stages[static_cast<std::size_t>(n)],
+                  an, w);
       if (w.gt_soft.size() > 0) rho_x.noalias() -= tn.E.transpose() * w.gt_soft;
       if (w.g_hard.size() > 0) rho_x.noalias() -= tn.G.transpose() * w.g_hard;
       w.p = -rho_x;
@@ -122,14 +108,15 @@ class RiccatiSolver {
       const auto& ai = a.stages[static_cast<std::size_t>(i)];
       Vec<NX> rho_x = ai.dual_x;
       Vec<NU> rho_u = ai.dual_u;
-      reduce_rows(st.rs, vi, ai, w);
+      reduce_rows(st.rs, masks.stages[static_cast<std::size_t>(i)].slack_bound, vi, ai, w);
+      const auto& m = masks.stages[static_cast<std::size_t>(i)];
       if (w.gt_soft.size() > 0) {
         rho_x.noalias() -= st.E.transpose() * w.gt_soft;
-        rho_u.noalias() -= st.L.transpose() * w.gt_soft;
+        if (m.soft_on_u) rho_u.noalias() -= st.L.transpose() * w.gt_soft;
       }
       if (w.g_hard.size() > 0) {
         rho_x.noalias() -= st.G.transpose() * w.g_hard;
-        rho_u.noalias() -= st.H.transpose() * w.g_hard;
+        if (m.hard_on_u) rho_u.noalias() -= st.H.transpose() * w.g_hard;
       }
       // Bounds, C = -I (lower) and +I (upper): g = (a_comp - lam .* a_ineq) ./ t.
       w.g_lb = (ai.comp_lb - vi.lam_lb.cwiseProduct(ai.ineq_lb)).cwiseQuotient(vi.t_lb);
@@ -146,7 +133,7 @@ class RiccatiSolver {
     Vec<NX> dx = -a.stages[0].eq;
     for (int i = 0; i < n; ++i) {
       const auto& st = p.stages[static_cast<std::size_t>(i)];
-      const auto& b = bounds.stages[static_cast<std::size_t>(i)];
+      const auto& b = masks.stages[static_cast<std::size_t>(i)];
       auto& w = work_[static_cast<std::size_t>(i)];
       const auto& vi = v.stages[static_cast<std::size_t>(i)];
       const auto& ai = a.stages[static_cast<std::size_t>(i)];
@@ -156,7 +143,8 @@ class RiccatiSolver {
       di.u += w.k;
       di.y.noalias() = w.P * dx;
       di.y += w.p;
-      recover_rows(st.E, &st.L, st.G, &st.H, vi, ai, w, &di);
+      recover_rows(st.E, b.soft_on_u ? &st.L : nullptr, st.G, b.hard_on_u ? &st.H : nullptr, b.slack_bound, vi, ai, w,
+                   &di);
       di.lam_lb = w.g_lb - w.D_lb.cwiseProduct(di.u);
       di.t_lb = b.has_lb.cwiseProduct(ai.ineq_lb + di.u);
       di.lam_ub = w.g_ub + w.D_ub.cwiseProduct(di.u);
@@ -170,7 +158,8 @@ class RiccatiSolver {
       dn.x = dx;
       dn.y.noalias() = w.P * dx;
       dn.y += w.p;
-      recover_rows(tn.E, nullptr, tn.G, nullptr, v.stages[static_cast<std::size_t>(n)],
+      recover_rows(tn.E, nullptr, tn.G, nullptr, masks.stages[static_cast<std::size_t>(n)].slack_bound,
+                   v.stages[static_cast<std::size_t>(n)],
                    a.stages[static_cast<std::size_t>(n)], w, &dn);
     }
   }
@@ -189,8 +178,6 @@ class RiccatiSolver {
     Eigen::LLT<Mat<NU, NU>> llt;
     Vec<NX> p = Vec<NX>::Zero();
     Vec<NU> k = Vec<NU>::Zero();
-    RowBlock<NX> DE, DG;
-    RowBlock<NU> DL, DH;
     // Per-solve vectors: g (soft), g + h (soft), D~-reduced g~ (soft), row products, g (hard).
     Eigen::VectorXd g_soft, gh_soft, gt_soft, w_soft, g_hard, w_hard;
     Vec<NU> g_lb = Vec<NU>::Zero(), g_ub = Vec<NU>::Zero();
@@ -202,10 +189,6 @@ class RiccatiSolver {
           Minv(Eigen::VectorXd::Zero(soft)),
           D_hard(Eigen::VectorXd::Zero(hard)),
           llt(NU),
-          DE(RowBlock<NX>::Zero(soft, NX)),
-          DG(RowBlock<NX>::Zero(hard, NX)),
-          DL(RowBlock<NU>::Zero(soft, NU)),
-          DH(RowBlock<NU>::Zero(hard, NU)),
           g_soft(Eigen::VectorXd::Zero(soft)),
           gh_soft(Eigen::VectorXd::Zero(soft)),
           gt_soft(Eigen::VectorXd::Zero(soft)),
@@ -214,12 +197,30 @@ class RiccatiSolver {
           w_hard(Eigen::VectorXd::Zero(hard)) {}
   };
 
+  // Step 1, matrices: Q~ += E' diag(D) E, S~ += L' diag(D) E, R~ += L' diag(D) L, one rank-1
+  // update per row (faster than a small GEMM with a run-time inner size). L == nullptr: rows on x
+  // only, St and Rt untouched.
+  static void condense(const RowBlock<NX>& E, const RowBlock<NU>* L, const Eigen::VectorXd& D, Mat<NX, NX>* Qt,
+                       Mat<NU, NX>* St, Mat<NU, NU>* Rt) {
+    for (Eigen::Index j = 0; j < D.size(); ++j) {
+      const Vec<NX> e = E.row(j).transpose();
+      const Vec<NX> de = D(j) * e;
+      Qt->noalias() += de * e.transpose();
+      if (L != nullptr) {
+        const Vec<NU> l = L->row(j).transpose();
+        St->noalias() += l * de.transpose();
+        Rt->noalias() += (D(j) * l) * l.transpose();
+      }
+    }
+  }
+
   // Step 1, matrices: the diagonal equations of (t_soft, lam_soft, s, lam_slack) and (t_hard,
   // lam_hard) at iterate vi.
-  static void eliminate_diagonals(const Eigen::VectorXd& rs, const StageVariable<NX, NU>& vi, StageWork& w) {
+  static void eliminate_diagonals(const Eigen::VectorXd& rs, const Eigen::VectorXd& slack_bound,
+                                  const StageVariable<NX, NU>& vi, StageWork& w) {
     if (w.D_soft.size() > 0) {
       w.Ds = vi.lam_soft.cwiseQuotient(vi.t_soft);
-      w.Dz = vi.lam_slack.cwiseQuotient(vi.s);
+      w.Dz = (slack_bound.array() > 0.0).select(vi.lam_slack.cwiseQuotient(vi.s), 0.0);
       w.Minv = (rs + w.Ds + w.Dz).cwiseInverse();
       w.D_soft = w.Ds.cwiseProduct(rs + w.Dz).cwiseProduct(w.Minv);
     }
@@ -229,11 +230,11 @@ class RiccatiSolver {
   // Step 1, vectors: with g = (a_comp - lam .* a_ineq) ./ t for a row and, for a soft row,
   // ds = (D_s w + g + h) / M with h = a_comp_slack ./ s + a_dual_s, the row's multiplier is
   // dlam = D~ w + g~, g~ = ((rs + D_z) g - D_s h) / M (w = E dx + L du).
-  static void reduce_rows(const Eigen::VectorXd& rs, const StageVariable<NX, NU>& vi, const StageKkt<NX, NU>& ai,
-                          StageWork& w) {
+  static void reduce_rows(const Eigen::VectorXd& rs, const Eigen::VectorXd& slack_bound,
+                          const StageVariable<NX, NU>& vi, const StageKkt<NX, NU>& ai, StageWork& w) {
     if (w.D_soft.size() > 0) {
       w.g_soft = (ai.comp_soft - vi.lam_soft.cwiseProduct(ai.ineq_soft)).cwiseQuotient(vi.t_soft);
-      w.gh_soft = ai.comp_slack.cwiseQuotient(vi.s) + ai.dual_s;  // h
+      w.gh_soft = (slack_bound.array() > 0.0).select(ai.comp_slack.cwiseQuotient(vi.s), 0.0) + ai.dual_s;  // h
       w.gt_soft = ((rs + w.Dz).cwiseProduct(w.g_soft) - w.Ds.cwiseProduct(w.gh_soft)).cwiseProduct(w.Minv);
       w.gh_soft += w.g_soft;  // g + h
     }
@@ -244,7 +245,7 @@ class RiccatiSolver {
 
   // Step 2, recovery of the eliminated quantities from (dx, du) of the stage.
   static void recover_rows(const RowBlock<NX>& E, const RowBlock<NU>* L, const RowBlock<NX>& G, const RowBlock<NU>* H,
-                           const StageVariable<NX, NU>& vi, const StageKkt<NX, NU>& ai, StageWork& w,
+                           const Eigen::VectorXd& slack_bound, const StageVariable<NX, NU>& vi, const StageKkt<NX, NU>& ai, StageWork& w,
                            StageVariable<NX, NU>* di) {
     if (w.D_soft.size() > 0) {
       w.w_soft.noalias() = E * di->x;
@@ -252,7 +253,8 @@ class RiccatiSolver {
       di->s = (w.Ds.cwiseProduct(w.w_soft) + w.gh_soft).cwiseProduct(w.Minv);
       di->lam_soft = w.D_soft.cwiseProduct(w.w_soft) + w.gt_soft;  // D~ stays bounded as t_soft -> 0
       di->t_soft = ai.ineq_soft - w.w_soft + di->s;
-      di->lam_slack = (ai.comp_slack - vi.lam_slack.cwiseProduct(di->s)).cwiseQuotient(vi.s);
+      di->lam_slack = (slack_bound.array() > 0.0)
+                          .select((ai.comp_slack - vi.lam_slack.cwiseProduct(di->s)).cwiseQuotient(vi.s), 0.0);
     }
     if (w.D_hard.size() > 0) {
       w.w_hard.noalias() = G * di->x;
