@@ -90,7 +90,7 @@ def main():
         t = s["timing_ms"]
         pa = PAPER[key]
         j = s["cost"]["J_cum_cl"]
-        fallbacks = sum(v for k, v in s["decisions"].items() if k.startswith("fallback"))
+        fallbacks = sum(int(v) for k, v in s["decisions"].items() if k.startswith("fallback"))  # int64 is a JSON string
         name = "ERG & PSC (M = 100)" if key == "erg-psc" else f"FG & NMPC N = {key}"
         lines.append(
             f"| {name} | {cell(t['total']['mean'], pa[0])} | {cell(t['total']['max'], pa[1])} | "
