@@ -1,0 +1,112 @@
+#include "common/dds/cyclonedds/cyclone_domain.h"
+
+#include "common/dds/cyclonedds/cyclone_types.h"
+#include "common/dds/participant.h"
+
+#include <dds/ddsrt/log.h>
+
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+namespace fg::dds::cyclone {
+
+const char* const kLoopbackConfig =
+    "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\">"
+    "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General>"
+    "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
+    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
+
+namespace {
+
+struct Domain {
+  dds_entity_t handle = 0;
+  std::string config;
+  std::string origin;  // the file, or "the built-in loopback configuration"
+  int leases = 0;
+};
+
+std::mutex& registry_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::map<int, Domain>& registry() {
+  static std::map<int, Domain> domains;
+  return domains;
+}
+
+std::string read_config_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw DdsError("Cyclone DDS config file '" + path + "' cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Cyclone reports configuration errors only through its log; this collects them while a domain is
+// created (the log sink is process-wide, so creation is serialised by the registry mutex).
+class LogCapture {
+ public:
+  LogCapture() { dds_set_log_sink(&LogCapture::sink, this); }
+  ~LogCapture() { dds_set_log_sink(nullptr, nullptr); }
+  LogCapture(const LogCapture&) = delete;
+  LogCapture& operator=(const LogCapture&) = delete;
+  std::string text() const { return text_; }
+
+ private:
+  static void sink(void* self, const dds_log_data_t* data) {
+    auto* capture = static_cast<LogCapture*>(self);
+    std::string line(data->message + data->hdrsize, data->size - data->hdrsize);
+    while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
+    if (line.empty()) return;
+    if (!capture->text_.empty()) capture->text_ += "; ";
+    capture->text_ += line;
+  }
+  std::string text_;
+};
+
+}  // namespace
+
+DomainLease::DomainLease(int domain_id, const std::string& config_file) : domain_id_(domain_id) {
+  const std::string config = config_file.empty() ? std::string(kLoopbackConfig) : read_config_file(config_file);
+  const std::string origin = config_file.empty() ? "the built-in loopback configuration" : "'" + config_file + "'";
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  auto& domains = registry();
+  const auto existing = domains.find(domain_id);
+  if (existing != domains.end()) {
+    if (existing->second.config != config) {
+      throw DdsError("Cyclone DDS domain " + std::to_string(domain_id) + " already runs in this process with " +
+                     existing->second.origin + "; cannot also use " + origin);
+    }
+    ++existing->second.leases;
+    return;
+  }
+  dds_entity_t handle = 0;
+  std::string complaint;
+  {
+    LogCapture capture;
+    handle = dds_create_domain(static_cast<dds_domainid_t>(domain_id), config.c_str());
+    complaint = capture.text();
+  }
+  if (handle < 0) {
+    throw DdsError("Cyclone DDS refused the configuration " + origin + " for domain " + std::to_string(domain_id) +
+                   ": " + (complaint.empty() ? dds_strretcode(handle) : complaint));
+  }
+  domains[domain_id] = Domain{handle, config, origin, 1};
+}
+
+DomainLease::~DomainLease() {
+  std::lock_guard<std::mutex> lock(registry_mutex());
+  auto& domains = registry();
+  const auto it = domains.find(domain_id_);
+  if (it == domains.end()) return;
+  if (--it->second.leases == 0) {
+    dds_delete(it->second.handle);
+    domains.erase(it);
+  }
+}
+
+}  // namespace fg::dds::cyclone

@@ -1,0 +1,167 @@
+#pragma once
+// The vendor-neutral DDS API of fgnmpc: a participant on one domain with one vendor, typed writers
+// and readers of the structs of messages.h, QoS profiles named by intent, waiting with a timeout,
+// and status counters. Services and fgctl include only this header (and messages.h); the vendors'
+// headers stay inside common/dds/cyclonedds and common/dds/fastdds.
+#include "common/dds/messages.h"
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace fg::dds {
+
+// Any failure to create or use an entity: bad config file, unknown vendor, vendor error.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Vendor { kCycloneDds, kFastDds };
+const char* vendor_name(Vendor vendor);  // "cyclonedds" | "fastdds"
+std::optional<Vendor> parse_vendor(std::string_view name);
+// The flag value when given, else FG_DDS_VENDOR, else cyclonedds. Throws DdsError naming the bad value.
+Vendor resolve_vendor(const std::string& flag_value);
+
+// Intent-named QoS. Every policy is set explicitly and identically for both vendors (qos.h).
+enum class QosProfile {
+  kState,         // reliable, volatile, keep last 1
+  kCommand,       // reliable, volatile, keep last 1, deadline (QosOptions::deadline, default 75 ms)
+  kLatched,       // reliable, transient local, keep last 1 (obstacle map, mission target)
+  kRequestReply,  // reliable, volatile, keep last 1, automatic liveliness (lease, default 500 ms)
+  kStatus,        // best effort, volatile, keep last 1
+  kReliableLog,   // reliable, volatile, keep last 64 (safety, recorder feeds)
+};
+const char* qos_profile_name(QosProfile profile);
+
+struct QosOptions {
+  std::optional<std::chrono::nanoseconds> deadline;          // overrides the profile's
+  std::optional<std::chrono::nanoseconds> liveliness_lease;  // overrides the profile's
+  std::optional<int> history_depth;                          // keep last N
+};
+
+struct ParticipantConfig {
+  int domain_id = 0;  // 0..232
+  Vendor vendor = Vendor::kCycloneDds;
+  // A vendor XML file (Cyclone: CycloneDDS config; Fast DDS: profiles XML). Empty: the built-in
+  // loopback-only, no-multicast default (deploy/dds/ holds the same as files).
+  std::string config_file;
+  std::string name = "fgnmpc";
+};
+
+// Counters since creation; polled, never reset.
+struct WriterStatus {
+  int matched_readers = 0;
+  std::uint64_t written = 0;
+  std::uint64_t deadline_missed = 0;  // offered deadline missed
+  std::uint64_t liveliness_lost = 0;
+};
+
+struct ReaderStatus {
+  int matched_writers = 0;
+  int alive_writers = 0;                 // liveliness: writers currently alive
+  std::uint64_t received = 0;            // samples taken and accepted
+  std::uint64_t rejected = 0;            // samples taken and dropped by validation
+  std::uint64_t deadline_missed = 0;     // requested deadline missed
+  std::uint64_t liveliness_lost = 0;     // times a matched writer went not-alive
+  std::uint64_t sample_lost = 0;
+  std::string last_rejection;            // why the last rejected sample was dropped
+};
+
+struct SampleInfo {
+  std::int64_t source_timestamp_ns = 0;     // the writer's clock
+  std::int64_t reception_timestamp_ns = 0;  // this process's system clock at take
+  std::string writer;                        // writer GUID, hex
+};
+
+namespace detail {
+class WriterBackend {
+ public:
+  virtual ~WriterBackend() = default;
+  virtual void write(const void* message) = 0;  // a message of the writer's TypeId
+  virtual WriterStatus status() const = 0;
+  virtual bool wait_for_readers(int count, std::chrono::nanoseconds timeout) = 0;
+};
+class ReaderBackend {
+ public:
+  virtual ~ReaderBackend() = default;
+  // Takes the next valid sample into *message; invalid ones are counted in status().rejected and
+  // skipped. False when nothing valid is left.
+  virtual bool take(void* message, SampleInfo* info) = 0;
+  virtual bool wait(std::chrono::nanoseconds timeout) = 0;  // true when data may be available
+  virtual ReaderStatus status() const = 0;
+  virtual bool wait_for_writers(int count, std::chrono::nanoseconds timeout) = 0;
+};
+}  // namespace detail
+
+template <class T>
+class Writer {
+ public:
+  explicit Writer(std::unique_ptr<detail::WriterBackend> backend) : backend_(std::move(backend)) {}
+  void write(const T& message) { backend_->write(&message); }
+  WriterStatus status() const { return backend_->status(); }
+  bool wait_for_readers(int count, std::chrono::nanoseconds timeout) { return backend_->wait_for_readers(count, timeout); }
+
+ private:
+  std::unique_ptr<detail::WriterBackend> backend_;
+};
+
+template <class T>
+class Reader {
+ public:
+  explicit Reader(std::unique_ptr<detail::ReaderBackend> backend) : backend_(std::move(backend)) {}
+  bool take(T& message, SampleInfo* info = nullptr) { return backend_->take(&message, info); }
+  // Waits until data may be available or the timeout passes.
+  bool wait(std::chrono::nanoseconds timeout) { return backend_->wait(timeout); }
+  // wait() then take(): the next valid sample within the timeout.
+  bool take_within(T& message, std::chrono::nanoseconds timeout, SampleInfo* info = nullptr) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (take(message, info)) return true;
+      const auto left = until - std::chrono::steady_clock::now();
+      if (left <= std::chrono::nanoseconds::zero()) return false;
+      wait(left);
+    }
+  }
+  ReaderStatus status() const { return backend_->status(); }
+  bool wait_for_writers(int count, std::chrono::nanoseconds timeout) { return backend_->wait_for_writers(count, timeout); }
+
+ private:
+  std::unique_ptr<detail::ReaderBackend> backend_;
+};
+
+struct ReaderOptions {
+  std::string vehicle_id;  // non-empty: samples of another vehicle are rejected and counted
+};
+
+class Participant {
+ public:
+  // Throws DdsError (bad config file, domain id out of range, vendor failure).
+  static std::unique_ptr<Participant> create(const ParticipantConfig& config);
+  virtual ~Participant() = default;
+  virtual Vendor vendor() const = 0;
+  virtual int domain_id() const = 0;
+
+  template <class T>
+  std::unique_ptr<Writer<T>> writer(const std::string& topic, QosProfile profile, const QosOptions& options = {}) {
+    return std::make_unique<Writer<T>>(make_writer(TypeTraits<T>::id, topic, profile, options));
+  }
+  template <class T>
+  std::unique_ptr<Reader<T>> reader(const std::string& topic, QosProfile profile, const QosOptions& options = {},
+                                    const ReaderOptions& reader_options = {}) {
+    return std::make_unique<Reader<T>>(make_reader(TypeTraits<T>::id, topic, profile, options, reader_options));
+  }
+
+ protected:
+  virtual std::unique_ptr<detail::WriterBackend> make_writer(TypeId type, const std::string& topic,
+                                                             QosProfile profile, const QosOptions& options) = 0;
+  virtual std::unique_ptr<detail::ReaderBackend> make_reader(TypeId type, const std::string& topic,
+                                                             QosProfile profile, const QosOptions& options,
+                                                             const ReaderOptions& reader_options) = 0;
+};
+
+}  // namespace fg::dds

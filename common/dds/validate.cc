@@ -1,0 +1,281 @@
+#include "common/dds/validate.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace fg::dds {
+namespace {
+
+constexpr double kQuaternionTolerance = 1e-6;
+constexpr std::size_t kMinPolytopeVertices = 3;
+
+// Collects the first violation; every check after it is a no-op.
+class Check {
+ public:
+  explicit Check(std::string* why) : why_(why) {}
+
+  bool ok() const { return ok_; }
+
+  void fail(const std::string& field, const std::string& problem) {
+    if (!ok_) return;
+    ok_ = false;
+    if (why_ != nullptr) *why_ = field + ": " + problem;
+  }
+  void require(bool condition, const std::string& field, const std::string& problem) {
+    if (!condition) fail(field, problem);
+  }
+
+  void finite(double value, const std::string& field) {
+    if (!std::isfinite(value)) fail(field, "not finite (" + std::to_string(value) + ")");
+  }
+  void not_nan(double value, const std::string& field) {
+    if (std::isnan(value)) fail(field, "NaN");
+  }
+  void finite_non_negative(double value, const std::string& field) {
+    finite(value, field);
+    require(!(value < 0.0), field, "negative (" + std::to_string(value) + ")");
+  }
+  template <class Container>
+  void all_finite(const Container& values, const std::string& field) {
+    for (std::size_t i = 0; i < values.size() && ok_; ++i) finite(values[i], field + "[" + std::to_string(i) + "]");
+  }
+  void non_negative(long long value, const std::string& field) {
+    require(value >= 0, field, "negative (" + std::to_string(value) + ")");
+  }
+  void in_range(long long value, long long low, long long high, const std::string& field) {
+    require(value >= low && value <= high, field,
+            std::to_string(value) + " outside " + std::to_string(low) + ".." + std::to_string(high));
+  }
+  void at_most(std::size_t size, int bound, const std::string& field) {
+    require(size <= static_cast<std::size_t>(bound), field,
+            "size " + std::to_string(size) + " exceeds its bound " + std::to_string(bound));
+  }
+  void size_is(std::size_t size, long long expected, const std::string& field, const std::string& rule) {
+    require(static_cast<long long>(size) == expected, field,
+            "size " + std::to_string(size) + ", expected " + rule + " = " + std::to_string(expected));
+  }
+  template <class E>
+  void enumerator(E value, const std::string& field) {
+    const auto raw = static_cast<std::int64_t>(value);
+    require(enum_from_wire<E>(raw).has_value(), field,
+            "enum value " + std::to_string(raw) + " is no enumerator (0.." + std::to_string(EnumCount<E>::value - 1) + ")");
+  }
+  void text(const std::string& value, int bound, const std::string& field) {
+    at_most(value.size(), bound, field);
+    for (const char c : value) {
+      if (c == '\0') {
+        fail(field, "contains a NUL character");
+        return;
+      }
+    }
+  }
+  void vehicle_id(const std::string& value) {
+    require(!value.empty(), "vehicle_id", "empty");
+    text(value, bounds::kMaxVehicleId, "vehicle_id");
+    for (const char c : value) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 || u == 0x7f) {
+        fail("vehicle_id", "contains a control character");
+        return;
+      }
+    }
+  }
+
+ private:
+  std::string* why_;
+  bool ok_ = true;
+};
+
+void check_dims(Check& c, std::int32_t horizon, std::int32_t state_dim, std::int32_t input_dim) {
+  c.in_range(horizon, 1, bounds::kMaxHorizon, "horizon");
+  c.in_range(state_dim, 1, bounds::kMaxStateDim, "state_dim");
+  c.in_range(input_dim, 1, bounds::kMaxInputDim, "input_dim");
+}
+
+// Flat stage-major trajectories of N + 1 states and N inputs.
+void check_trajectories(Check& c, std::int32_t horizon, std::int32_t state_dim, std::int32_t input_dim,
+                        const std::vector<double>& states, const std::vector<double>& inputs,
+                        const std::string& states_field, const std::string& inputs_field) {
+  c.at_most(states.size(), bounds::kMaxTrajStates, states_field);
+  c.at_most(inputs.size(), bounds::kMaxTrajInputs, inputs_field);
+  if (!c.ok()) return;
+  c.size_is(states.size(), (static_cast<long long>(horizon) + 1) * state_dim, states_field, "(horizon + 1) * state_dim");
+  c.size_is(inputs.size(), static_cast<long long>(horizon) * input_dim, inputs_field, "horizon * input_dim");
+  c.all_finite(states, states_field);
+  c.all_finite(inputs, inputs_field);
+}
+
+void check_dsm(Check& c, const DsmParts& dsm, const std::string& field) {
+  c.not_nan(dsm.value, field + ".value");
+  c.not_nan(dsm.trajectory, field + ".trajectory");
+  c.not_nan(dsm.terminal_energy, field + ".terminal_energy");
+  c.not_nan(dsm.obstacles, field + ".obstacles");
+  c.not_nan(dsm.energy, field + ".energy");
+  c.not_nan(dsm.energy_max, field + ".energy_max");
+  c.non_negative(dsm.critical_step, field + ".critical_step");
+}
+
+bool check_obstacle(Check& c, const Obstacle& o, const std::string& field) {
+  c.enumerator(o.kind, field + ".kind");
+  c.all_finite(o.center, field + ".center");
+  c.finite(o.radius, field + ".radius");
+  c.all_finite(o.extent, field + ".extent");
+  c.all_finite(o.orientation, field + ".orientation");
+  c.at_most(o.vertices.size(), bounds::kMaxVertices, field + ".vertices");
+  for (std::size_t i = 0; i < o.vertices.size() && c.ok(); ++i) {
+    c.all_finite(o.vertices[i], field + ".vertices[" + std::to_string(i) + "]");
+  }
+  if (!c.ok()) return false;
+  const auto& q = o.orientation;
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  c.require(std::abs(norm - 1.0) <= kQuaternionTolerance, field + ".orientation",
+            "not a unit quaternion (norm " + std::to_string(norm) + ")");
+  const bool positive_extent = o.extent[0] > 0.0 && o.extent[1] > 0.0 && o.extent[2] > 0.0;
+  switch (o.kind) {
+    case ShapeKind::kSphere:
+      c.require(o.radius > 0.0, field + ".radius", "a sphere needs a positive radius");
+      break;
+    case ShapeKind::kEllipsoid:
+      c.require(positive_extent, field + ".extent", "an ellipsoid needs positive semi-axes");
+      break;
+    case ShapeKind::kBox:
+      c.require(positive_extent, field + ".extent", "a box needs positive side lengths");
+      break;
+    case ShapeKind::kConvexPolytope:
+      c.require(o.vertices.size() >= kMinPolytopeVertices, field + ".vertices",
+                "a convex polytope needs at least " + std::to_string(kMinPolytopeVertices) + " vertices, got " +
+                    std::to_string(o.vertices.size()));
+      break;
+  }
+  if (o.kind != ShapeKind::kConvexPolytope) {
+    c.require(o.vertices.empty(), field + ".vertices", "only a convex polytope has vertices");
+  }
+  return c.ok();
+}
+
+}  // namespace
+
+bool validate(const PlantState& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  c.finite(msg.sim_time_s, "sim_time_s");
+  c.require(!msg.x.empty(), "x", "empty");
+  c.at_most(msg.x.size(), bounds::kMaxStateDim, "x");
+  c.at_most(msg.u_applied.size(), bounds::kMaxInputDim, "u_applied");
+  c.all_finite(msg.x, "x");
+  c.all_finite(msg.u_applied, "u_applied");
+  return c.ok();
+}
+
+bool validate(const ControlCommand& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  c.require(!msg.u.empty(), "u", "empty");
+  c.at_most(msg.u.size(), bounds::kMaxInputDim, "u");
+  c.all_finite(msg.u, "u");
+  c.all_finite(msg.v, "v");
+  c.enumerator(msg.source, "source");
+  return c.ok();
+}
+
+bool validate(const TargetReference& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  c.all_finite(msg.r, "r");
+  c.finite(msg.requested_at_s, "requested_at_s");
+  return c.ok();
+}
+
+bool validate(const Obstacle& msg, std::string* why) {
+  Check c(why);
+  return check_obstacle(c, msg, "obstacle");
+}
+
+bool validate(const ObstacleMap& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.finite_non_negative(msg.vehicle_radius, "vehicle_radius");
+  c.at_most(msg.obstacles.size(), bounds::kMaxObstacles, "obstacles");
+  for (std::size_t i = 0; i < msg.obstacles.size() && c.ok(); ++i) {
+    check_obstacle(c, msg.obstacles[i], "obstacles[" + std::to_string(i) + "]");
+  }
+  return c.ok();
+}
+
+bool validate(const NmpcRequest& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  check_dims(c, msg.horizon, msg.state_dim, msg.input_dim);
+  if (!c.ok()) return false;
+  c.size_is(msg.x.size(), msg.state_dim, "x", "state_dim");
+  c.all_finite(msg.x, "x");
+  c.all_finite(msg.v, "v");
+  check_trajectories(c, msg.horizon, msg.state_dim, msg.input_dim, msg.warm_states, msg.warm_inputs, "warm_states",
+                     "warm_inputs");
+  c.finite(msg.deadline_s, "deadline_s");
+  c.require(!(msg.deadline_s <= 0.0), "deadline_s", "not positive (" + std::to_string(msg.deadline_s) + ")");
+  return c.ok();
+}
+
+// A solved answer carries full trajectories; an unsolved one may carry none (empty) or full ones.
+bool validate(const NmpcSolution& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  c.enumerator(msg.status, "status");
+  c.text(msg.reason, bounds::kMaxText, "reason");
+  c.non_negative(msg.sqp_iterations, "sqp_iterations");
+  c.non_negative(msg.qp_iterations, "qp_iterations");
+  c.finite_non_negative(msg.solve_time_s, "solve_time_s");
+  c.not_nan(msg.kkt_residual, "kkt_residual");
+  if (!c.ok()) return false;
+  const bool carries_trajectories = msg.solved || !msg.states.empty() || !msg.inputs.empty();
+  if (carries_trajectories) {
+    check_dims(c, msg.horizon, msg.state_dim, msg.input_dim);
+    if (!c.ok()) return false;
+    check_trajectories(c, msg.horizon, msg.state_dim, msg.input_dim, msg.states, msg.inputs, "states", "inputs");
+  } else {
+    c.in_range(msg.horizon, 0, bounds::kMaxHorizon, "horizon");
+    c.in_range(msg.state_dim, 0, bounds::kMaxStateDim, "state_dim");
+    c.in_range(msg.input_dim, 0, bounds::kMaxInputDim, "input_dim");
+  }
+  return c.ok();
+}
+
+bool validate(const GovernorStatus& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  c.all_finite(msg.v, "v");
+  c.all_finite(msg.r, "r");
+  c.finite(msg.kappa, "kappa");
+  check_dsm(c, msg.dsm, "dsm");
+  check_dsm(c, msg.dsm_candidate, "dsm_candidate");
+  c.enumerator(msg.decision, "decision");
+  c.text(msg.reason, bounds::kMaxText, "reason");
+  c.enumerator(msg.source, "source");
+  c.non_negative(msg.static_iterations, "static_iterations");
+  c.non_negative(msg.sqp_iterations, "sqp_iterations");
+  c.finite_non_negative(msg.governor_time_s, "governor_time_s");
+  c.finite_non_negative(msg.nmpc_time_s, "nmpc_time_s");
+  c.finite(msg.transport_time_s, "transport_time_s");
+  c.finite_non_negative(msg.total_time_s, "total_time_s");
+  return c.ok();
+}
+
+bool validate(const SafetyStatus& msg, std::string* why) {
+  Check c(why);
+  c.vehicle_id(msg.vehicle_id);
+  c.non_negative(msg.seq, "seq");
+  c.finite(msg.sim_time_s, "sim_time_s");
+  c.not_nan(msg.min_clearance_m, "min_clearance_m");
+  c.require(msg.nearest_obstacle >= -1, "nearest_obstacle", "below -1 (" + std::to_string(msg.nearest_obstacle) + ")");
+  return c.ok();
+}
+
+}  // namespace fg::dds

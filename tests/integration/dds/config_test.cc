@@ -1,0 +1,120 @@
+// Vendor configuration files: the deploy/dds loopback files work; a missing file or one the vendor
+// refuses is a DdsError naming the file and the vendor's complaint. Also: a reader bound to one
+// vehicle rejects and counts samples of another.
+#include "tests/integration/dds/dds_test_support.h"
+#include "tests/unit/dds/samples.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <limits>
+
+namespace fg::dds::testing {
+namespace {
+
+std::string deploy_file(Vendor vendor) {
+  return std::string(FG_SOURCE_DIR) + "/deploy/dds/" + vendor_name(vendor) + "-loopback.xml";
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string vendor_case_name(const ::testing::TestParamInfo<Vendor>& param) { return vendor_name(param.param); }
+
+class DdsConfig : public ::testing::TestWithParam<Vendor> {};
+
+TEST_P(DdsConfig, LoopbackFileOfDeployWorks) {
+  const Vendor vendor = GetParam();
+  ParticipantConfig config;
+  config.vendor = vendor;
+  config.domain_id = domains::kConfigErrors + static_cast<int>(vendor);
+  config.config_file = deploy_file(vendor);
+  auto first = Participant::create(config);
+  auto second = Participant::create(config);
+  auto reader = second->reader<TargetReference>(topics::kTarget, QosProfile::kLatched);
+  auto writer = first->writer<TargetReference>(topics::kTarget, QosProfile::kLatched);
+  writer->write(sample<TargetReference>());
+  TargetReference got;
+  ASSERT_TRUE(reader->take_within(got, kSampleTimeout));
+  EXPECT_EQ(describe(got), describe(sample<TargetReference>()));
+}
+
+TEST_P(DdsConfig, MissingFileIsNamed) {
+  ParticipantConfig config;
+  config.vendor = GetParam();
+  config.domain_id = domains::kConfigErrors + 2 + static_cast<int>(GetParam());
+  config.config_file = "/nonexistent/fg-dds-config.xml";
+  try {
+    Participant::create(config);
+    FAIL() << "no error for a missing config file";
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find(config.config_file), std::string::npos) << e.what();
+  }
+}
+
+TEST_P(DdsConfig, RefusedFileIsNamedWithTheComplaint) {
+  const Vendor vendor = GetParam();
+  const std::string text = vendor == Vendor::kCycloneDds
+                               ? "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\"><General>"
+                                 "<NoSuchSetting>1</NoSuchSetting></General></Domain></CycloneDDS>"
+                               : "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
+                                 "<participant profile_name=\"p\" is_default_profile=\"true\"><rtps>"
+                                 "<NoSuchSetting>1</NoSuchSetting></rtps></participant></profiles>";
+  ParticipantConfig config;
+  config.vendor = vendor;
+  config.domain_id = domains::kConfigErrors + 4 + static_cast<int>(vendor);
+  config.config_file = write_temp(std::string("refused-") + vendor_name(vendor) + ".xml", text);
+  try {
+    Participant::create(config);
+    FAIL() << "no error for a config file the vendor refuses";
+  } catch (const DdsError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(config.config_file), std::string::npos) << what;
+    if (vendor == Vendor::kCycloneDds) {
+      EXPECT_NE(what.find("NoSuchSetting"), std::string::npos) << what;
+    }
+  }
+}
+
+TEST_P(DdsConfig, ReaderOfOneVehicleRejectsAnother) {
+  const Vendor vendor = GetParam();
+  const int domain_id = domains::kReaderFilter + static_cast<int>(vendor);
+  auto writer_side = participant(vendor, domain_id, "filter-writer");
+  auto reader_side = participant(vendor, domain_id, "filter-reader");
+  ReaderOptions only_mine;
+  only_mine.vehicle_id = "quad-mine";
+  auto reader = reader_side->reader<SafetyStatus>(topics::kSafety, QosProfile::kReliableLog, {}, only_mine);
+  auto writer = writer_side->writer<SafetyStatus>(topics::kSafety, QosProfile::kReliableLog);
+  ASSERT_TRUE(writer->wait_for_readers(1, kMatchTimeout));
+  ASSERT_TRUE(reader->wait_for_writers(1, kMatchTimeout));
+  SafetyStatus other = sample<SafetyStatus>();
+  SafetyStatus mine = other;
+  mine.vehicle_id = "quad-mine";
+  writer->write(other);
+  writer->write(mine);
+  SafetyStatus got;
+  ASSERT_TRUE(reader->take_within(got, kSampleTimeout));
+  EXPECT_EQ(got.vehicle_id, "quad-mine");
+  const ReaderStatus status = reader->status();
+  EXPECT_EQ(status.rejected, 1u);
+  EXPECT_NE(status.last_rejection.find("vehicle_id"), std::string::npos) << status.last_rejection;
+}
+
+TEST_P(DdsConfig, WriterRefusesAnInvalidSample) {
+  const Vendor vendor = GetParam();
+  auto side = participant(vendor, domains::kReaderFilter + 2 + static_cast<int>(vendor), "invalid-writer");
+  auto writer = side->writer<ControlCommand>(topics::kControlCommand, QosProfile::kCommand);
+  ControlCommand bad = sample<ControlCommand>();
+  bad.u[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(writer->write(bad), DdsError);
+  EXPECT_EQ(writer->status().written, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothVendors, DdsConfig, ::testing::Values(Vendor::kCycloneDds, Vendor::kFastDds),
+                         vendor_case_name);
+
+}  // namespace
+}  // namespace fg::dds::testing

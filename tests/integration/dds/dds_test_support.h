@@ -1,0 +1,59 @@
+#pragma once
+// Shared pieces of the DDS integration tests: vendor pairs, participants, the domain id of every
+// test (all distinct, so tests never meet even outside a private network namespace), and bounds.
+#include "common/dds/participant.h"
+
+#include <chrono>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace fg::dds {
+// gtest prints vendors by name.
+inline void PrintTo(Vendor vendor, std::ostream* out) { *out << vendor_name(vendor); }
+}  // namespace fg::dds
+
+namespace fg::dds::testing {
+
+// Upper bounds for discovery and delivery; tests stop at them, they never measure against them.
+inline constexpr std::chrono::seconds kMatchTimeout(15);
+inline constexpr std::chrono::seconds kSampleTimeout(10);
+
+// The first domain id of each test family; a family uses kFamily + its case index.
+namespace domains {
+inline constexpr int kRoundTrip = 10;       // 4 pairs x 8 types: 10..41
+inline constexpr int kLateJoiner = 50;      // 4 pairs
+inline constexpr int kLargeMap = 60;        // 4 pairs
+inline constexpr int kKilledWriter = 70;    // 4 pairs
+inline constexpr int kMalformed = 80;       // 2 reader vendors x kinds of malformation: 80..99
+inline constexpr int kWireNames = 100;      // 2 vendors
+inline constexpr int kReaderFilter = 110;   // 2 vendors
+inline constexpr int kConfigErrors = 120;   // 2 vendors
+}  // namespace domains
+
+struct VendorPair {
+  Vendor writer;
+  Vendor reader;
+};
+
+inline std::vector<VendorPair> all_vendor_pairs() {
+  return {{Vendor::kCycloneDds, Vendor::kCycloneDds},
+          {Vendor::kFastDds, Vendor::kFastDds},
+          {Vendor::kCycloneDds, Vendor::kFastDds},
+          {Vendor::kFastDds, Vendor::kCycloneDds}};
+}
+
+inline std::string pair_name(const VendorPair& pair) {
+  return std::string(vendor_name(pair.writer)) + "_to_" + vendor_name(pair.reader);
+}
+
+inline std::unique_ptr<Participant> participant(Vendor vendor, int domain_id, const std::string& name) {
+  ParticipantConfig config;
+  config.vendor = vendor;
+  config.domain_id = domain_id;
+  config.name = name;
+  return Participant::create(config);
+}
+
+}  // namespace fg::dds::testing
