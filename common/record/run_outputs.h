@@ -124,16 +124,25 @@ template <class Model>
 void write_trajectory_csv(const control::SimulationResult<Model>& result, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
-  out << "k,t,y,z,phi,ydot,zdot,phidot,T,tau,v_y,v_z,r_y,r_z,source,decision,kappa,dsm,governor_ms,controller_ms,sqp_iterations\n";
-  char line[512];
+  // The contract columns of ARCHITECTURE.md, then the governor's record. States and inputs are
+  // written with 17 significant digits so that two runs can be compared to round-off.
+  out << "k,t,y,z,phi,ydot,zdot,phidot,T,tau,v_y,v_z,r_y,r_z,source,decision,kappa,dsm,governor_ms,controller_ms,"
+         "sqp_iterations,dsm_trajectory,dsm_terminal_energy,dsm_obstacles,dsm_ydot,dsm_T,dsm_tau,dsm_energy,"
+         "dsm_energy_max\n";
+  char line[1024];
   for (const auto& step : result.steps) {
     const auto& x = step.x;
     const auto& rec = step.record;
+    const auto& dsm = rec.dsm;
+    auto part = [](const std::vector<double>& parts, std::size_t i) { return i < parts.size() ? parts[i] : 0.0; };
     std::snprintf(line, sizeof line,
-                  "%d,%.4f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s,%s,%.6g,%.9g,%.6g,%.6g,%d\n",
+                  "%d,%.4f,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.9g,%.9g,%s,%s,%.6g,%.9g,%.6g,"
+                  "%.6g,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                   step.k, step.t, x(0), x(1), x(2), x(3), x(4), x(5), step.u(0), step.u(1), rec.v(0), rec.v(1),
                   rec.r(0), rec.r(1), control::command_source_name(rec.source), control::decision_name(rec.decision),
-                  rec.kappa, rec.dsm.value, 1e3 * rec.governor_seconds, 1e3 * rec.controller_seconds, rec.solver_iterations);
+                  rec.kappa, dsm.value, 1e3 * rec.governor_seconds, 1e3 * rec.controller_seconds, rec.solver_iterations,
+                  dsm.trajectory, dsm.terminal_energy, dsm.obstacles, part(dsm.states, 0), part(dsm.inputs, 0),
+                  part(dsm.inputs, 1), dsm.energy, dsm.energy_max);
     out << line;
   }
   out.flush();

@@ -112,9 +112,8 @@ TEST(FgctlSim, ErgPscFliesFig3Safely) {
   std::filesystem::remove_all(dir);
 }
 
-// Algorithm 1 on Fig. 3: safe, every admissible target reached within the Fig. 3 schedule, and r* for
-// the last. N = 40 and 60 are safe too but not yet fast enough to reach [9, 9] within its 7 s (the
-// SQP hits its iteration limit and Algorithm 1 falls back): they join this list when they do.
+// Algorithm 1 on Fig. 3, for every horizon of Table I: safe, every admissible target reached within
+// the Fig. 3 schedule, and r* for the last.
 class FgNmpcHorizon : public ::testing::TestWithParam<int> {};
 
 TEST_P(FgNmpcHorizon, FliesFig3SafelyToEveryTargetAndToRStar) {
@@ -130,20 +129,7 @@ TEST_P(FgNmpcHorizon, FliesFig3SafelyToEveryTargetAndToRStar) {
   EXPECT_GT(s.decisions().at("applied"), s.steps() / 2);  // the NMPC flies, the fallback only helps
   std::filesystem::remove_all(dir);
 }
-INSTANTIATE_TEST_SUITE_P(TableOne, FgNmpcHorizon, ::testing::Values(5, 10, 15));
-
-class FgNmpcLongHorizon : public ::testing::TestWithParam<int> {};
-
-TEST_P(FgNmpcLongHorizon, FliesFig3Safely) {
-  const int horizon = GetParam();
-  const std::string dir = out_dir("fg" + std::to_string(horizon));
-  const ProcessResult r = run("sim --quiet --controller fg-nmpc --horizon " + std::to_string(horizon) +
-                              " --scenario " + scenario("paper_fig3") + " --out " + dir);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  expect_safe_and_complete(read_summary(dir), false);
-  std::filesystem::remove_all(dir);
-}
-INSTANTIATE_TEST_SUITE_P(TableOne, FgNmpcLongHorizon, ::testing::Values(40, 60));
+INSTANTIATE_TEST_SUITE_P(TableOne, FgNmpcHorizon, ::testing::Values(5, 10, 15, 40, 60));
 
 // The NMPC alone (v = r) is run and reported as it is; here only that it runs to the end and says
 // what happened (the paper: it fails on the far targets).

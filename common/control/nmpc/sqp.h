@@ -19,7 +19,11 @@ const char* to_string(SqpStatus status);
 struct SqpSettings {
   int max_iterations = 15;     // SQP iterations (paper: 15)
   int max_qp_iterations = 25;  // per QP (paper: 25)
-  double kkt_tolerance = 1e-6;       // converged when the relative KKT residual of the NLP <= this ...
+  // Converged when the relative KKT residual of the NLP <= kkt_tolerance ... With the Gauss-Newton
+  // Hessian the SQP converges linearly (rate 0.5-0.7 measured on Fig. 3 at N = 40: the ignored
+  // curvature of the dynamics, weighted by costates ~1e4, dominates R); 1e-6 then needs ~25
+  // iterations and sent a third of the N = 40 steps to the fallback; 1e-5 needs 10-15.
+  double kkt_tolerance = 1e-5;
   double dynamics_tolerance = 1e-8;  // ... and the equality violation (ℓ1) <= this
   double armijo = 1e-4;
   double min_step = 1.0 / 1024.0;
