@@ -6,3 +6,8 @@ target_compile_definitions(fgctl_sim_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>
 set_target_properties(fgctl_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_dependencies(fgctl_sim_test fgctl)
 gtest_discover_tests(fgctl_sim_test PROPERTIES LABELS system DISCOVERY_TIMEOUT 60)
+
+# scripts/report.py on a fresh `fgctl sim` run; skipped (77) when /usr/bin/python3 lacks matplotlib.
+add_test(NAME report_figures
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:fgctl> ${CMAKE_SOURCE_DIR})
+set_tests_properties(report_figures PROPERTIES LABELS system SKIP_RETURN_CODE 77 TIMEOUT 120)
