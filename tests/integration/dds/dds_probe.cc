@@ -1,0 +1,122 @@
+// dds_probe: a writer process for the DDS integration tests. Writes periodically on the given
+// vendor and domain until --seconds pass (it always stops by itself):
+//   --topics command (default): fg/control/command with the command profile and the given deadline
+//     and lease, so a test can kill it and watch the reader notice;
+//   --topics all: one sample of every topic type on its fg/ topic (state profile), for tests that
+//     look at the wire.
+//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all] [--period-ms 20]
+//             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
+#include "common/dds/participant.h"
+#include "tests/unit/dds/samples.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+
+namespace {
+
+int usage(const char* problem) {
+  std::fprintf(stderr,
+               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all] "
+               "[--period-ms 20] [--deadline-ms 100] [--lease-ms 500] [--seconds 30]\n",
+               problem);
+  return 2;
+}
+
+// One writer per topic type, each writing its test sample.
+class EveryTopicWriter {
+ public:
+  explicit EveryTopicWriter(fg::dds::Participant& participant)
+      : plant_(make<fg::dds::PlantState>(participant)),
+        command_(make<fg::dds::ControlCommand>(participant)),
+        target_(make<fg::dds::TargetReference>(participant)),
+        map_(make<fg::dds::ObstacleMap>(participant)),
+        request_(make<fg::dds::NmpcRequest>(participant)),
+        solution_(make<fg::dds::NmpcSolution>(participant)),
+        governor_(make<fg::dds::GovernorStatus>(participant)),
+        safety_(make<fg::dds::SafetyStatus>(participant)) {}
+
+  void write() {
+    using fg::dds::testing::sample;
+    plant_->write(sample<fg::dds::PlantState>());
+    command_->write(sample<fg::dds::ControlCommand>());
+    target_->write(sample<fg::dds::TargetReference>());
+    map_->write(sample<fg::dds::ObstacleMap>());
+    request_->write(sample<fg::dds::NmpcRequest>());
+    solution_->write(sample<fg::dds::NmpcSolution>());
+    governor_->write(sample<fg::dds::GovernorStatus>());
+    safety_->write(sample<fg::dds::SafetyStatus>());
+  }
+
+ private:
+  template <class T>
+  static std::unique_ptr<fg::dds::Writer<T>> make(fg::dds::Participant& participant) {
+    return participant.writer<T>(fg::dds::testing::topic_of<T>(), fg::dds::QosProfile::kState);
+  }
+  std::unique_ptr<fg::dds::Writer<fg::dds::PlantState>> plant_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::ControlCommand>> command_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::TargetReference>> target_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::ObstacleMap>> map_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::NmpcRequest>> request_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::NmpcSolution>> solution_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::GovernorStatus>> governor_;
+  std::unique_ptr<fg::dds::Writer<fg::dds::SafetyStatus>> safety_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> args{{"--vendor", ""},      {"--domain", ""},   {"--topics", "command"}, {"--period-ms", "20"},
+                                          {"--deadline-ms", "100"}, {"--lease-ms", "500"}, {"--seconds", "30"}};
+  for (int i = 1; i < argc; i += 2) {
+    if (args.count(argv[i]) == 0 || i + 1 >= argc) return usage((std::string("bad argument ") + argv[i]).c_str());
+    args[argv[i]] = argv[i + 1];
+  }
+  if (args["--domain"].empty()) return usage("--domain is required");
+  if (args["--topics"] != "command" && args["--topics"] != "all") return usage("--topics must be command or all");
+  try {
+    fg::dds::ParticipantConfig config;
+    config.vendor = fg::dds::resolve_vendor(args["--vendor"]);
+    config.domain_id = std::stoi(args["--domain"]);
+    config.name = "dds-probe";
+    const auto period = std::chrono::milliseconds(std::stoi(args["--period-ms"]));
+    const auto stop_at = std::chrono::steady_clock::now() + std::chrono::seconds(std::stoi(args["--seconds"]));
+    fg::dds::QosOptions options;
+    options.deadline = std::chrono::milliseconds(std::stoi(args["--deadline-ms"]));
+    options.liveliness_lease = std::chrono::milliseconds(std::stoi(args["--lease-ms"]));
+
+    auto participant = fg::dds::Participant::create(config);
+    if (args["--topics"] == "all") {
+      EveryTopicWriter writers(*participant);
+      std::printf("dds_probe: writing every topic on domain %d with %s\n", config.domain_id,
+                  fg::dds::vendor_name(config.vendor));
+      std::fflush(stdout);
+      while (std::chrono::steady_clock::now() < stop_at) {
+        writers.write();
+        std::this_thread::sleep_for(period);
+      }
+      return 0;
+    }
+    auto writer = participant->writer<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand,
+                                                               fg::dds::QosProfile::kCommand, options);
+    fg::dds::ControlCommand command;
+    command.vehicle_id = "probe";
+    command.u = {1.0, 2.0};
+    command.source = fg::dds::CommandSource::kNmpc;
+    std::printf("dds_probe: writing on domain %d with %s\n", config.domain_id, fg::dds::vendor_name(config.vendor));
+    std::fflush(stdout);
+    while (std::chrono::steady_clock::now() < stop_at) {
+      writer->write(command);
+      ++command.seq;
+      std::this_thread::sleep_for(period);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dds_probe: %s\n", e.what());
+    return 1;
+  }
+}

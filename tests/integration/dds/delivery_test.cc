@@ -1,0 +1,146 @@
+// Delivery guarantees across all four vendor pairs: a late joiner gets the latched obstacle map
+// within 2 s; a 1,000-obstacle map crosses intact; killing a writer process (kill -9) raises
+// deadline-missed within twice the deadline and liveliness-lost within twice the lease.
+#include "tests/integration/dds/dds_test_support.h"
+#include "tests/unit/dds/samples.h"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <optional>
+#include <string>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+namespace fg::dds::testing {
+namespace {
+
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+constexpr milliseconds kLateJoinerDeadline(2000);
+constexpr milliseconds kCommandDeadline(100);
+constexpr milliseconds kLivelinessLease(500);
+constexpr milliseconds kProbePeriod(20);
+
+class DdsDelivery : public ::testing::TestWithParam<int> {
+ protected:
+  VendorPair pair() const { return all_vendor_pairs()[static_cast<std::size_t>(GetParam())]; }
+};
+
+TEST_P(DdsDelivery, LateJoinerGetsTheLatchedMapWithinTwoSeconds) {
+  const int domain_id = domains::kLateJoiner + GetParam();
+  auto publisher = participant(pair().writer, domain_id, "late-joiner-publisher");
+  auto writer = publisher->writer<ObstacleMap>(topics::kObstacles, QosProfile::kLatched);
+  const ObstacleMap map = sample<ObstacleMap>();
+  writer->write(map);
+  std::this_thread::sleep_for(milliseconds(300));
+
+  const auto joined = Clock::now();
+  auto late = participant(pair().reader, domain_id, "late-joiner");
+  auto reader = late->reader<ObstacleMap>(topics::kObstacles, QosProfile::kLatched);
+  ObstacleMap got;
+  const bool arrived = reader->take_within(got, kLateJoinerDeadline - (Clock::now() - joined));
+  ASSERT_TRUE(arrived) << "no latched map within " << kLateJoinerDeadline.count() << " ms of joining";
+  EXPECT_EQ(describe(got), describe(map));
+}
+
+TEST_P(DdsDelivery, ThousandObstacleMapCrossesIntact) {
+  const int domain_id = domains::kLargeMap + GetParam();
+  auto publisher = participant(pair().writer, domain_id, "large-map-publisher");
+  auto subscriber = participant(pair().reader, domain_id, "large-map-subscriber");
+  auto reader = subscriber->reader<ObstacleMap>(topics::kObstacles, QosProfile::kLatched);
+  auto writer = publisher->writer<ObstacleMap>(topics::kObstacles, QosProfile::kLatched);
+  ASSERT_TRUE(writer->wait_for_readers(1, kMatchTimeout));
+  ASSERT_TRUE(reader->wait_for_writers(1, kMatchTimeout));
+  const ObstacleMap map = large_obstacle_map(1000);
+  writer->write(map);
+  ObstacleMap got;
+  ASSERT_TRUE(reader->take_within(got, kSampleTimeout));
+  ASSERT_EQ(got.obstacles.size(), 1000u);
+  EXPECT_TRUE(describe(got) == describe(map)) << "the 1,000-obstacle map changed on the way";
+  EXPECT_EQ(reader->status().rejected, 0u);
+}
+
+// The probe process, killed with SIGKILL at the latest when the test ends.
+class Probe {
+ public:
+  Probe(Vendor vendor, int domain_id) {
+    const std::string domain = std::to_string(domain_id);
+    const std::string period = std::to_string(kProbePeriod.count());
+    const std::string deadline = std::to_string(kCommandDeadline.count());
+    const std::string lease = std::to_string(kLivelinessLease.count());
+    pid_ = fork();
+    if (pid_ == 0) {
+      execl(FG_DDS_PROBE, FG_DDS_PROBE, "--vendor", vendor_name(vendor), "--domain", domain.c_str(), "--period-ms",
+            period.c_str(), "--deadline-ms", deadline.c_str(), "--lease-ms", lease.c_str(), "--seconds", "30",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  }
+  ~Probe() { kill_now(); }
+  Probe(const Probe&) = delete;
+  Probe& operator=(const Probe&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  void kill_now() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+TEST_P(DdsDelivery, KilledWriterRaisesDeadlineMissedAndLivelinessLost) {
+  const int domain_id = domains::kKilledWriter + GetParam();
+  auto subscriber = participant(pair().reader, domain_id, "killed-writer-subscriber");
+  QosOptions options;
+  options.deadline = kCommandDeadline;
+  options.liveliness_lease = kLivelinessLease;
+  auto reader = subscriber->reader<ControlCommand>(topics::kControlCommand, QosProfile::kCommand, options);
+
+  Probe probe(pair().writer, domain_id);
+  ASSERT_TRUE(probe.started());
+  ControlCommand command;
+  for (int received = 0; received < 5; ++received) {
+    ASSERT_TRUE(reader->take_within(command, kMatchTimeout)) << "the probe's commands never arrived";
+  }
+  while (reader->take(command)) {
+  }
+  const ReaderStatus before = reader->status();
+  EXPECT_GE(before.alive_writers, 1);
+
+  probe.kill_now();
+  const auto killed = Clock::now();
+  std::optional<Clock::duration> deadline_missed_after;
+  std::optional<Clock::duration> liveliness_lost_after;
+  while (Clock::now() - killed < 4 * kLivelinessLease && !(deadline_missed_after && liveliness_lost_after)) {
+    const ReaderStatus now = reader->status();
+    if (!deadline_missed_after && now.deadline_missed > before.deadline_missed) {
+      deadline_missed_after = Clock::now() - killed;
+    }
+    if (!liveliness_lost_after && now.liveliness_lost > before.liveliness_lost) {
+      liveliness_lost_after = Clock::now() - killed;
+    }
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  ASSERT_TRUE(deadline_missed_after.has_value()) << "no deadline missed after kill -9";
+  ASSERT_TRUE(liveliness_lost_after.has_value()) << "no liveliness lost after kill -9";
+  EXPECT_LE(*deadline_missed_after, 2 * kCommandDeadline);
+  EXPECT_LE(*liveliness_lost_after, 2 * kLivelinessLease);
+  EXPECT_EQ(reader->status().alive_writers, 0);
+}
+
+std::string pair_case_name(const ::testing::TestParamInfo<int>& info) {
+  return pair_name(all_vendor_pairs()[static_cast<std::size_t>(info.param)]);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllPairs, DdsDelivery, ::testing::Range(0, 4), pair_case_name);
+
+}  // namespace
+}  // namespace fg::dds::testing
