@@ -1,0 +1,104 @@
+#include "common/dds/fastdds/participant_qos.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <tinyxml2.h>
+
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace fg::dds::fastdds {
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace rtps = eprosima::fastrtps::rtps;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+constexpr const char* kLoopback = "127.0.0.1";
+// Discovery ports probed per initial peer: participant indices 0..31 on the domain, as many as
+// Cyclone's loopback configuration uses (MaxAutoParticipantIndex 30); Fast DDS's default (4)
+// would leave a fifth and sixth Fast DDS process on one domain unaware of each other.
+constexpr std::uint32_t kInitialPeersRange = 32;
+
+rtps::Locator_t loopback_locator() {
+  rtps::Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  rtps::IPLocator::setIPv4(locator, kLoopback);
+  return locator;
+}
+
+// The loopback profile of DDS-NOTES.md, in code: UDPv4 on 127.0.0.1 only, no built-in transports
+// (no shared memory, no other interface), discovery by unicast to the loopback peer. Beyond that
+// profile, metatraffic and user traffic get explicit loopback unicast locators: with none, Fast DDS
+// adds the default multicast locator 239.255.0.1 and joins it on lo.
+fdds::DomainParticipantQos loopback_qos() {
+  fdds::DomainParticipantQos qos;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back(kLoopback);
+  udp->maxInitialPeersRange = kInitialPeersRange;
+  qos.transport().user_transports.push_back(udp);
+  qos.transport().use_builtin_transports = false;
+
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.initialPeersList.push_back(loopback_locator());
+  builtin.metatrafficUnicastLocatorList.push_back(loopback_locator());
+  qos.wire_protocol().default_unicast_locator_list.push_back(loopback_locator());
+  return qos;
+}
+
+// The profile_name of the <participant> marked is_default_profile="true" in a profiles file, rooted
+// (<dds><profiles>) or standalone (<profiles>). Read with tinyxml2 on its own: Fast DDS's parser
+// would register the file's transports a second time.
+std::optional<std::string> default_participant_profile(const std::string& file) {
+  tinyxml2::XMLDocument document;
+  if (document.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw DdsError("Fast DDS profiles file '" + file + "' is not valid XML: " + document.ErrorStr());
+  }
+  const tinyxml2::XMLElement* root = document.RootElement();
+  const bool standalone = std::string(root->Name()) == "profiles";
+  for (const tinyxml2::XMLElement* profiles = standalone ? root : root->FirstChildElement("profiles");
+       profiles != nullptr; profiles = standalone ? nullptr : profiles->NextSiblingElement("profiles")) {
+    for (const tinyxml2::XMLElement* participant = profiles->FirstChildElement("participant"); participant != nullptr;
+         participant = participant->NextSiblingElement("participant")) {
+      const char* name = participant->Attribute("profile_name");
+      if (participant->BoolAttribute("is_default_profile") && name != nullptr) return std::string(name);
+    }
+  }
+  return std::nullopt;
+}
+
+// The file's own default participant profile, looked up by name: Fast DDS keeps one process-wide
+// "default" over every file loaded, and a file without one would silently bring Fast DDS's
+// built-in defaults (multicast on every interface), so a file without one is refused.
+fdds::DomainParticipantQos file_qos(const std::string& file) {
+  if (!std::ifstream(file).good()) throw DdsError("Fast DDS profiles file '" + file + "' cannot be read");
+  const std::optional<std::string> profile = default_participant_profile(file);
+  if (!profile) {
+    throw DdsError("Fast DDS profiles file '" + file +
+                   "' has no participant profile with is_default_profile=\"true\"");
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory->load_XML_profiles_file(file) != ReturnCode::RETCODE_OK) {
+    throw DdsError("Fast DDS refused the profiles file '" + file + "'");
+  }
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(*profile, qos) != ReturnCode::RETCODE_OK) {
+    throw DdsError("Fast DDS profiles file '" + file + "': participant profile '" + *profile +
+                   "' was refused (see Fast DDS's log above)");
+  }
+  return qos;
+}
+
+}  // namespace
+
+fdds::DomainParticipantQos participant_qos(const ParticipantConfig& config) {
+  fdds::DomainParticipantQos qos = config.config_file.empty() ? loopback_qos() : file_qos(config.config_file);
+  qos.name(config.name);
+  return qos;
+}
+
+}  // namespace fg::dds::fastdds
