@@ -121,11 +121,12 @@ TEST_P(DdsWireNames, EveryTopicAppearsWithItsTypeName) {
   EXPECT_EQ(probe.join(), 0);
   EXPECT_EQ(capture.join(), 0) << read_all(capture_log);
 
-  const std::string fields = dir + "fg-wire-fields.txt";
+  const std::string fields = pcap + ".fields";
+  const std::string dissect_log = pcap + ".dissect.log";
   const std::string command_line = "tshark -r " + pcap +
                                    " -Y rtps -T fields -e rtps.param.topicName -e rtps.param.typeName > " + fields +
-                                   " 2>/dev/null";
-  ASSERT_EQ(std::system(command_line.c_str()), 0);
+                                   " 2>" + dissect_log;
+  ASSERT_EQ(std::system(command_line.c_str()), 0) << read_all(dissect_log);
   std::set<std::pair<std::string, std::string>> announced;
   std::istringstream lines(read_all(fields));
   for (std::string line; std::getline(lines, line);) {
