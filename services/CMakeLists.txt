@@ -1,1 +1,6 @@
+add_subdirectory(common)
+add_subdirectory(plant_sim)
+add_subdirectory(perception)
+add_subdirectory(governor)
+add_subdirectory(nmpc)
 add_subdirectory(fgctl)

@@ -1,3 +1,5 @@
-add_executable(fgctl main.cc sim_command.cc)
-target_link_libraries(fgctl PRIVATE fg_record fg_config fg_control fg_cli)
+add_executable(fgctl main.cc sim_command.cc summary_table.cc run_command.cc run_outputs_writer.cc process.cc topic_tap.cc)
+target_link_libraries(fgctl PRIVATE fg_service_common fg_topic_record fg_record fg_config fg_control fg_cli fg_dds)
 fg_strict(fgctl)
+# The services are what `fgctl run` starts: build them with it.
+add_dependencies(fgctl fg_plant_sim fg_perception fg_governor fg_nmpc)

@@ -1,5 +1,6 @@
 // fgctl: the command line of fgnmpc.
 #include "common/cli/args.h"
+#include "services/fgctl/run_command.h"
 #include "services/fgctl/sim_command.h"
 
 #include <cstring>
@@ -10,7 +11,10 @@ namespace {
 const char* kUsage =
     "usage: fgctl <command> [options]\n\n"
     "commands:\n"
-    "  sim       run the closed loop in one process and write the run outputs\n\n"
+    "  run       fly a scenario with the four services over DDS, record it and report it\n"
+    "  sim       run the closed loop in one process and write the run outputs\n"
+    "  record    join a running system and record every topic\n"
+    "  report    rebuild a run's outputs from its record file\n\n"
     "`fgctl <command> --help` describes each command.\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input file, 4 a constraint was violated\n";
 }  // namespace
@@ -23,6 +27,9 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   try {
     if (command == "sim") return fg::fgctl::sim_command(argc, argv, 2);
+    if (command == "run") return fg::fgctl::run_command(argc, argv, 2);
+    if (command == "record") return fg::fgctl::record_command(argc, argv, 2);
+    if (command == "report") return fg::fgctl::report_command(argc, argv, 2);
     std::cerr << "fgctl: unknown command '" << command << "'\n" << kUsage;
     return fg::cli::kUsage;
   } catch (const fg::cli::UsageError& e) {

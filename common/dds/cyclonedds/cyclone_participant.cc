@@ -44,6 +44,10 @@ class Qos {
     dds_qset_deadline(qos_, duration_of(policy.deadline));
     dds_qset_liveliness(qos_, liveliness_kind(policy.liveliness), duration_of(policy.liveliness_lease));
     dds_qset_resource_limits(qos_, policy.max_samples, policy.max_instances, policy.max_samples_per_instance);
+    // Cyclone keeps a transient-local writer's samples for late joiners by DURABILITY_SERVICE's
+    // history (default: keep last 1), not by HISTORY: give it the same depth, as Fast DDS has.
+    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, policy.history_depth, policy.max_samples,
+                                policy.max_instances, policy.max_samples_per_instance);
   }
   ~Qos() { dds_delete_qos(qos_); }
   Qos(const Qos&) = delete;

@@ -1,0 +1,106 @@
+#include "services/common/run_assembly.h"
+
+#include "services/common/convert.h"
+
+#include <algorithm>
+#include <vector>
+
+namespace fg::services {
+
+void RunAssembler::add(const record::Sample& sample) {
+  ++samples_;
+  const Stamped stamp{sample.source_time_ns(), sample.receive_time_ns()};
+  switch (sample.payload_case()) {
+    case record::Sample::kPlantState: {
+      dds::PlantState m;
+      record::from_proto(sample.plant_state(), &m);
+      if (states_.emplace(m.seq, m).second) state_times_[m.seq] = stamp;  // the first of a repeated state
+      break;
+    }
+    case record::Sample::kControlCommand: {
+      dds::ControlCommand m;
+      record::from_proto(sample.control_command(), &m);
+      if (commands_.emplace(m.seq, m).second) command_times_[m.seq] = stamp;
+      break;
+    }
+    case record::Sample::kGovernorStatus: {
+      dds::GovernorStatus m;
+      record::from_proto(sample.governor_status(), &m);
+      statuses_[m.seq] = m;
+      break;
+    }
+    default: break;
+  }
+}
+
+std::int64_t RunAssembler::contiguous_steps() const {
+  std::int64_t k = -1;
+  while (states_.count(k + 1)) ++k;
+  return k;
+}
+
+control::SimulationResult<Model> RunAssembler::result(const config::LoadedScenario& scenario) const {
+  const model::PlanarQuadrotor plant(scenario.vehicle);
+  const double ts = scenario.governor.sample_time;
+  const Model fine(plant, ts / scenario.plant_substeps, 1);
+  const geometry::ObstacleMap truth = scenario.make_map();
+  control::SafetyChecker<Model> checker(plant, truth);
+  control::SimulationResult<Model> out;
+  const std::int64_t last = contiguous_steps();
+  for (std::int64_t k = 0; k <= last; ++k) {
+    control::SimulationStep<Model> step;
+    step.k = static_cast<int>(k);
+    step.t = static_cast<double>(k) * ts;
+    step.x = state_from(states_.at(k).x, "recorded state");
+    if (states_.count(k + 1)) step.u = input_from(states_.at(k + 1).u_applied, "recorded applied input");
+    else if (commands_.count(k)) step.u = input_from(commands_.at(k).u, "recorded command");
+    else step.u = plant.equilibrium_input(plant.reference_of_state(step.x));
+    if (auto s = statuses_.find(k); s != statuses_.end()) {
+      step.record = record_from(s->second);
+    } else {
+      step.record.k = step.k;
+      step.record.source = control::CommandSource::kFailsafe;
+      step.record.reason = "no governor status recorded for this step";
+      if (auto c = commands_.find(k); c != commands_.end()) {
+        step.record.v = from_vec3(c->second.v);
+        step.record.source = source_from(c->second.source);
+      }
+    }
+    checker.applied(step.u);
+    if (k < last) control::integrate_sample<Model>(fine, scenario.plant_substeps, step.x, step.u, &checker);
+    else checker.check(step.x, step.u);
+    out.steps.push_back(std::move(step));
+  }
+  out.safety = checker.tally();
+  return out;
+}
+
+record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario, const std::string& controller,
+                                         int horizon, const std::string& mode, const std::string& vendor) const {
+  const control::SimulationResult<Model> run = result(scenario);
+  const model::PlanarQuadrotor plant(scenario.vehicle);
+  const Model model(plant, scenario.governor.sample_time, scenario.model_substeps);
+  record::RunSummary s = record::summarize<Model>(scenario, run, model, scenario.make_map(), controller, horizon, mode);
+  s.mutable_vendor()->set_string_value(vendor);
+  std::vector<double> total, solver, transport, latency;
+  for (const auto& step : run.steps) {
+    const auto status = statuses_.find(step.k);
+    if (status != statuses_.end()) {
+      total.push_back(1e3 * status->second.total_time_s);
+      solver.push_back(1e3 * status->second.nmpc_time_s);
+      transport.push_back(1e3 * status->second.transport_time_s);
+    }
+    const auto state = state_times_.find(step.k);
+    const auto command = command_times_.find(step.k);
+    if (state != state_times_.end() && command != command_times_.end() && state->second.source_ns > 0)
+      latency.push_back(1e-6 * static_cast<double>(command->second.receive_ns - state->second.source_ns));
+  }
+  auto* timing = s.mutable_timing_ms();
+  *timing->mutable_total() = record::statistics(total);
+  *timing->mutable_nmpc() = record::statistics(solver);
+  *timing->mutable_transport() = record::statistics(transport);
+  *timing->mutable_command_latency() = record::statistics(latency);
+  return s;
+}
+
+}  // namespace fg::services

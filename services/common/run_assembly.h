@@ -1,0 +1,50 @@
+#pragma once
+// A distributed run rebuilt from its recorded samples: the same SimulationResult the in-process
+// simulator returns, so that `fgctl run` (live) and `fgctl report` (from a record file) summarise it
+// with the one summarize() of common/record. The applied input of step k is the one the plant
+// reports with state k + 1; the finely sampled trajectory is re-integrated from each recorded x(k)
+// with the nominal plant (exact when the plant ran without noise or mismatch).
+#include "common/config/scenario.h"
+#include "common/control/simulation.h"
+#include "common/record/run_outputs.h"
+#include "common/record/topic_record.h"
+#include "services/common/control_stack.h"
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace fg::services {
+
+class RunAssembler {
+ public:
+  // Takes what a summary needs (states, commands, governor status, NMPC solutions); ignores the rest.
+  void add(const record::Sample& sample);
+
+  // The last k such that states 0..k are all present (−1 if none).
+  std::int64_t contiguous_steps() const;
+  bool has_command(std::int64_t k) const { return commands_.count(k) > 0; }
+  bool has_status(std::int64_t k) const { return statuses_.count(k) > 0; }
+  std::uint64_t samples() const { return samples_; }
+
+  control::SimulationResult<Model> result(const config::LoadedScenario& scenario) const;
+
+  // summarize() of common/record, plus what only a distributed run has: the vendor(s), the solver's
+  // own time, transport, command latency.
+  record::RunSummary summary(const config::LoadedScenario& scenario, const std::string& controller, int horizon,
+                             const std::string& mode, const std::string& vendor) const;
+
+ private:
+  struct Stamped {
+    std::int64_t source_ns = 0;
+    std::int64_t receive_ns = 0;
+  };
+  std::map<std::int64_t, dds::PlantState> states_;
+  std::map<std::int64_t, Stamped> state_times_;
+  std::map<std::int64_t, dds::ControlCommand> commands_;
+  std::map<std::int64_t, Stamped> command_times_;
+  std::map<std::int64_t, dds::GovernorStatus> statuses_;
+  std::uint64_t samples_ = 0;
+};
+
+}  // namespace fg::services

@@ -1,0 +1,126 @@
+#include "services/common/runtime.h"
+
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+#include <iostream>
+
+namespace fg::services {
+namespace {
+
+std::atomic<bool> g_stop{false};
+std::string g_service = "fg";
+LogLevel g_level = LogLevel::kInfo;
+
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+const char* level_name(LogLevel level) {
+  switch (level) {
+    case LogLevel::kError: return "error";
+    case LogLevel::kWarn: return "warn";
+    case LogLevel::kInfo: return "info";
+    case LogLevel::kDebug: return "debug";
+  }
+  return "?";
+}
+
+}  // namespace
+
+void Log::configure(const std::string& service, LogLevel level) {
+  g_service = service;
+  g_level = level;
+}
+
+LogLevel Log::parse_level(const std::string& name) {
+  if (name == "error") return LogLevel::kError;
+  if (name == "warn") return LogLevel::kWarn;
+  if (name == "info") return LogLevel::kInfo;
+  if (name == "debug") return LogLevel::kDebug;
+  throw cli::UsageError("--log-level: unknown level '" + name + "' (known: error, warn, info, debug)");
+}
+
+bool Log::enabled(LogLevel level) { return static_cast<int>(level) <= static_cast<int>(g_level); }
+
+void Log::write(LogLevel level, const char* format, ...) {
+  if (!enabled(level)) return;
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  std::tm local{};
+  localtime_r(&now.tv_sec, &local);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%H:%M:%S", &local);
+  char message[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(message, sizeof message, format, args);
+  va_end(args);
+  std::fprintf(stderr, "%s.%03ld %s %s: %s\n", stamp, now.tv_nsec / 1000000, g_service.c_str(), level_name(level),
+               message);
+}
+
+bool stop_requested() { return g_stop.load(); }
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+std::vector<cli::OptionSpec> standard_options() {
+  return {{"scenario", "FILE", "scenario file (protobuf text format)", ""},
+          {"domain", "ID", "DDS domain id (0..232)", "0"},
+          {"dds-vendor", "NAME", "cyclonedds | fastdds (default: $FG_DDS_VENDOR, else cyclonedds)", ""},
+          {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
+          {"vehicle", "ID", "vehicle id (the key of every topic)", "uav0"},
+          {"log-level", "LEVEL", "error | warn | info | debug", "info"}};
+}
+
+dds::QosOptions writer_options() {
+  dds::QosOptions o;
+  o.history_depth = 32;
+  return o;
+}
+
+ServiceContext make_context(const cli::Args& args, const std::string& service) {
+  Log::configure(service, Log::parse_level(args.get("log-level")));
+  if (!args.has("scenario")) throw cli::UsageError(service + ": --scenario FILE is required (see --help)");
+  ServiceContext c;
+  c.scenario = config::load_scenario_file(args.get("scenario"));
+  c.vehicle_id = args.get("vehicle");
+  if (c.vehicle_id.empty() || static_cast<int>(c.vehicle_id.size()) > dds::bounds::kMaxVehicleId)
+    throw cli::UsageError("--vehicle: must be 1.." + std::to_string(dds::bounds::kMaxVehicleId) + " characters");
+  dds::ParticipantConfig pc;
+  pc.domain_id = args.get_int("domain");
+  if (pc.domain_id < 0 || pc.domain_id > 232) throw cli::UsageError("--domain: must be in 0..232");
+  pc.vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
+  pc.config_file = args.get("dds-config");
+  pc.name = service;
+  c.participant = dds::Participant::create(pc);
+  FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s", c.scenario.name.c_str(), pc.domain_id,
+              dds::vendor_name(pc.vendor), c.vehicle_id.c_str());
+  return c;
+}
+
+int run_service(const std::string& service, int argc, char** argv, int (*body)(int, char**)) {
+  try {
+    install_stop_handlers();
+    return body(argc, argv);
+  } catch (const cli::UsageError& e) {
+    std::cerr << service << ": " << e.what() << '\n';
+    return cli::kUsage;
+  } catch (const config::ScenarioError& e) {
+    std::cerr << service << ": " << e.what() << '\n';
+    return cli::kBadInput;
+  } catch (const dds::DdsError& e) {
+    std::cerr << service << ": DDS: " << e.what() << '\n';
+    return cli::kFailure;
+  } catch (const std::exception& e) {
+    std::cerr << service << ": " << e.what() << '\n';
+    return cli::kFailure;
+  }
+}
+
+}  // namespace fg::services

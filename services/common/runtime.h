@@ -1,0 +1,57 @@
+#pragma once
+// What every service shares: the standard options (--scenario, --domain, --dds-vendor, --dds-config,
+// --vehicle, --log-level), logging with levels to stderr, and a clean stop on SIGINT/SIGTERM.
+#include "common/cli/args.h"
+#include "common/config/scenario.h"
+#include "common/dds/participant.h"
+
+#include <atomic>
+#include <cstdarg>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fg::services {
+
+enum class LogLevel { kError, kWarn, kInfo, kDebug };
+
+class Log {
+ public:
+  static void configure(const std::string& service, LogLevel level);
+  static LogLevel parse_level(const std::string& name);  // throws cli::UsageError
+  static bool enabled(LogLevel level);
+  static void write(LogLevel level, const char* format, ...) __attribute__((format(printf, 2, 3)));
+};
+
+#define FG_LOG_ERROR(...) ::fg::services::Log::write(::fg::services::LogLevel::kError, __VA_ARGS__)
+#define FG_LOG_WARN(...) ::fg::services::Log::write(::fg::services::LogLevel::kWarn, __VA_ARGS__)
+#define FG_LOG_INFO(...) ::fg::services::Log::write(::fg::services::LogLevel::kInfo, __VA_ARGS__)
+#define FG_LOG_DEBUG(...) ::fg::services::Log::write(::fg::services::LogLevel::kDebug, __VA_ARGS__)
+
+// Set by SIGINT/SIGTERM once install_stop_handlers() ran.
+bool stop_requested();
+void install_stop_handlers();
+
+// The standard options, to be appended to a service's own.
+std::vector<cli::OptionSpec> standard_options();
+
+struct ServiceContext {
+  config::LoadedScenario scenario;
+  std::unique_ptr<dds::Participant> participant;
+  std::string vehicle_id;
+};
+
+// The QoS options of every service writer: the profile's, with a writer history deep enough that a
+// slower reader (the recorder) does not lose samples written in quick succession; each service's
+// own readers keep the profile's depth (the latest sample).
+dds::QosOptions writer_options();
+
+// Parses the standard options' values: loads the scenario, creates the participant. Throws
+// cli::UsageError (bad flag value), config::ScenarioError (bad scenario), dds::DdsError.
+ServiceContext make_context(const cli::Args& args, const std::string& service);
+
+// Runs `body` with the error handling every service main shares: usage errors exit 2, bad files 3,
+// DDS or other failures 1, each with one line naming the problem.
+int run_service(const std::string& service, int argc, char** argv, int (*body)(int, char**));
+
+}  // namespace fg::services

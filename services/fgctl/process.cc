@@ -1,0 +1,77 @@
+#include "services/fgctl/process.h"
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <stdexcept>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+namespace fg::fgctl {
+
+ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path)
+    : name_(std::move(name)) {
+  if (access(argv.at(0).c_str(), X_OK) != 0)
+    throw std::runtime_error(name_ + ": cannot run " + argv[0] + ": " + std::strerror(errno));
+  const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (log < 0) throw std::runtime_error(name_ + ": cannot write its log " + log_path + ": " + std::strerror(errno));
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t parent = getpid();
+  pid_ = fork();
+  if (pid_ < 0) {
+    ::close(log);
+    throw std::runtime_error(name_ + ": fork failed: " + std::strerror(errno));
+  }
+  if (pid_ == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);  // the parent is already gone
+    dup2(log, STDOUT_FILENO);
+    dup2(log, STDERR_FILENO);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  ::close(log);
+}
+
+ChildProcess::~ChildProcess() {
+  if (pid_ > 0 && !exited_) stop(std::chrono::milliseconds(1000));
+}
+
+void ChildProcess::reap(int status) {
+  exited_ = true;
+  exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+bool ChildProcess::running() {
+  if (exited_) return false;
+  int status = 0;
+  const pid_t r = waitpid(pid_, &status, WNOHANG);
+  if (r == pid_) reap(status);
+  return !exited_;
+}
+
+int ChildProcess::exit_code() const { return exit_code_; }
+
+void ChildProcess::signal(int signal_number) {
+  if (!exited_) ::kill(pid_, signal_number);
+}
+
+int ChildProcess::stop(std::chrono::milliseconds grace) {
+  if (!running()) return exit_code_;
+  ::kill(pid_, SIGTERM);
+  const auto until = std::chrono::steady_clock::now() + grace;
+  while (running() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (running()) {
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    if (waitpid(pid_, &status, 0) == pid_) reap(status);
+  }
+  return exit_code_;
+}
+
+}  // namespace fg::fgctl

@@ -1,0 +1,37 @@
+#pragma once
+// Child processes of `fgctl run`: started with their output in a log file, asked to stop with
+// SIGTERM, killed if they do not. A child dies with its parent (PR_SET_PDEATHSIG), so not even a
+// `kill -9` of fgctl leaves a service behind.
+#include <chrono>
+#include <string>
+#include <sys/types.h>
+#include <vector>
+
+namespace fg::fgctl {
+
+class ChildProcess {
+ public:
+  // Starts `argv[0]` (a path) with `argv`; stdout and stderr go to `log_path`. Throws
+  // std::runtime_error naming the program when it cannot be started.
+  ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path);
+  ~ChildProcess();  // stops it if it still runs
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  const std::string& name() const { return name_; }
+  pid_t pid() const { return pid_; }
+  bool running();          // false once it exited (and reaped)
+  int exit_code() const;   // after it exited: its code, or 128 + signal
+  // SIGTERM, then SIGKILL after `grace`. Returns the exit code.
+  int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+  void signal(int signal_number);
+
+ private:
+  void reap(int status);
+  std::string name_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int exit_code_ = -1;
+};
+
+}  // namespace fg::fgctl

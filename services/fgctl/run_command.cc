@@ -1,0 +1,406 @@
+#include "services/fgctl/run_command.h"
+
+#include "common/cli/args.h"
+#include "common/config/scenario.h"
+#include "common/dds/participant.h"
+#include "common/record/topic_record.h"
+#include "services/common/run_assembly.h"
+#include "services/fgctl/process.h"
+#include "services/fgctl/run_outputs_writer.h"
+#include "services/fgctl/topic_tap.h"
+
+#include <atomic>
+#include <cmath>
+#include <optional>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+namespace fg::fgctl {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+
+void install_interrupt_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+std::string executable_dir() {
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) throw std::runtime_error("cannot find fgctl's own path");
+  exe[n] = '\0';
+  return std::filesystem::path(exe).parent_path().string();
+}
+
+std::string stamp() {
+  const std::time_t now = std::time(nullptr);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", std::localtime(&now));
+  return text;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+dds::Vendor vendor_option(const cli::Args& args, const std::string& name, dds::Vendor fallback) {
+  if (!args.has(name)) return fallback;
+  const auto v = dds::parse_vendor(args.get(name));
+  if (!v) throw cli::UsageError("--" + name + ": unknown vendor '" + args.get(name) + "' (known: cyclonedds, fastdds)");
+  return *v;
+}
+
+// The services of one run, their vendors and command lines.
+struct ServicePlan {
+  std::string name;
+  std::string binary;
+  dds::Vendor vendor;
+  std::vector<std::string> extra;
+};
+
+}  // namespace
+
+int run_command(int argc, char** argv, int first) {
+  cli::Args args("fgctl run",
+                 "Flies a scenario with the four services as separate processes over DDS on loopback\n"
+                 "(plant_sim, perception, governor, nmpc), publishes the mission's targets at their times,\n"
+                 "records every topic, stops the services at the end (and on Ctrl-C), and writes the run\n"
+                 "outputs (summary.json, trajectory.csv, record.fgrec, logs/, figures/).",
+                 {{"scenario", "FILE", "scenario file (protobuf text format)", ""},
+                  {"controller", "NAME", "fg-nmpc | nmpc | erg-psc", "fg-nmpc"},
+                  {"horizon", "N", "NMPC horizon N (default: the scenario's)", ""},
+                  {"mode", "MODE", "lockstep | realtime", "lockstep"},
+                  {"out", "DIR", "output folder", "out/run-<scenario>-<controller>-<time>"},
+                  {"domain", "ID", "DDS domain id", "0"},
+                  {"dds-vendor", "NAME", "vendor of every service and of fgctl ($FG_DDS_VENDOR, else cyclonedds)", ""},
+                  {"plant-vendor", "NAME", "vendor of plant_sim (default: --dds-vendor)", ""},
+                  {"perception-vendor", "NAME", "vendor of perception", ""},
+                  {"governor-vendor", "NAME", "vendor of governor", ""},
+                  {"nmpc-vendor", "NAME", "vendor of nmpc", ""},
+                  {"dds-config", "FILE", "vendor XML config for every process (default: built-in loopback)", ""},
+                  {"nmpc-deadline-ms", "MS", "NMPC deadline per step (default: 5000 lockstep, 30 real time)", ""},
+                  {"sensing-radius", "M", "perception's sensing radius (default: the scenario's; 0 = all)", ""},
+                  {"duration", "S", "fly this long (default: the scenario's duration)", ""},
+                  {"timeout-s", "S", "give up after this much wall-clock time (default: 120 + 10 x duration)", ""},
+                  {"no-figures", "", "do not draw the report's figures", ""},
+                  {"json", "", "print summary.json to stdout instead of the table", ""},
+                  {"quiet", "", "no progress on stderr", ""},
+                  {"log-level", "LEVEL", "the services' log level", "info"}});
+  if (!args.parse(argc, argv, first)) return cli::kOk;
+  if (!args.has("scenario")) throw cli::UsageError("fgctl run: --scenario FILE is required (see --help)");
+  RunDescription d;
+  d.controller = args.get("controller");
+  if (d.controller != "fg-nmpc" && d.controller != "nmpc" && d.controller != "erg-psc")
+    throw cli::UsageError("fgctl run: unknown controller '" + d.controller + "' (known: fg-nmpc, nmpc, erg-psc)");
+  d.mode = args.get("mode");
+  if (d.mode != "lockstep" && d.mode != "realtime")
+    throw cli::UsageError("fgctl run: unknown mode '" + d.mode + "' (known: lockstep, realtime)");
+  const int domain = args.get_int("domain");
+  if (domain < 0 || domain > 232) throw cli::UsageError("fgctl run: --domain must be in 0..232");
+  const dds::Vendor base_vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
+
+  config::LoadedScenario scenario;
+  try {
+    scenario = config::load_scenario_file(args.get("scenario"));
+  } catch (const config::ScenarioError& e) {
+    std::cerr << "fgctl run: " << e.what() << '\n';
+    return cli::kBadInput;
+  }
+  d.horizon = args.has("horizon") ? args.get_int("horizon") : scenario.nmpc.horizon;
+  if (d.horizon < 1 || d.horizon > dds::bounds::kMaxHorizon)
+    throw cli::UsageError("fgctl run: --horizon must be in 1.." + std::to_string(dds::bounds::kMaxHorizon));
+  const double ts = scenario.governor.sample_time;
+  if (args.has("duration")) {
+    scenario.duration = args.get_double("duration");
+    if (!(scenario.duration > 0.0)) throw cli::UsageError("fgctl run: --duration must be > 0");
+  }
+  const auto steps = static_cast<std::int64_t>(std::floor(scenario.duration / ts + 1e-9));
+  const double timeout_s = args.has("timeout-s") ? args.get_double("timeout-s") : 120.0 + 10.0 * scenario.duration;
+  const std::string out_dir = args.has("out") ? args.get("out") : "out/run-" + scenario.name + "-" + d.controller + "-" + stamp();
+  const bool quiet = args.has("quiet");
+  std::filesystem::create_directories(out_dir + "/logs");
+
+  std::vector<ServicePlan> plan = {
+      {"plant_sim", "fg_plant_sim", vendor_option(args, "plant-vendor", base_vendor), {"--mode", d.mode, "--steps", std::to_string(steps), "--wait-for-readers", "3"}},
+      {"perception", "fg_perception", vendor_option(args, "perception-vendor", base_vendor), {}},
+      {"governor", "fg_governor", vendor_option(args, "governor-vendor", base_vendor),
+       {"--controller", d.controller, "--horizon", std::to_string(d.horizon), "--nmpc-deadline-ms",
+        args.has("nmpc-deadline-ms") ? args.get("nmpc-deadline-ms") : d.mode == "lockstep" ? "5000" : "30"}},
+      {"nmpc", "fg_nmpc", vendor_option(args, "nmpc-vendor", base_vendor), {}}};
+  if (args.has("sensing-radius")) {
+    plan[1].extra.push_back("--sensing-radius");
+    plan[1].extra.push_back(args.get("sensing-radius"));
+  }
+  if (d.controller == "erg-psc") plan.pop_back();  // no NMPC in ERG + PSC
+  // fgctl's own participant: the recorder and the mission.
+  dds::ParticipantConfig pc;
+  pc.domain_id = domain;
+  pc.vendor = base_vendor;
+  pc.config_file = args.get("dds-config");
+  pc.name = "fgctl";
+  const std::string vehicle = "uav0";
+  auto participant = dds::Participant::create(pc);
+  TopicTap tap(*participant, vehicle);
+  dds::QosOptions target_qos;
+  target_qos.history_depth = 16;
+  auto target_writer = participant->writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, target_qos);
+
+  record::RecordHeader header;
+  header.set_format_version(record::kRecordFormatVersion);
+  header.set_created_unix_ns(system_now_ns());
+  header.set_scenario_path(scenario.path);
+  header.set_scenario_text(read_file(scenario.path));
+  header.set_controller(d.controller);
+  header.set_horizon(d.horizon);
+  header.set_mode(d.mode);
+  header.set_domain_id(domain);
+  for (const auto& s : plan) (*header.mutable_vendors())[s.name] = dds::vendor_name(s.vendor);
+  d.vendor = vendor_label(header);
+  (*header.mutable_vendors())["fgctl"] = dds::vendor_name(base_vendor);
+  record::RecordWriter recorder(out_dir + "/record.fgrec", header);
+  services::RunAssembler run;
+  const auto sink = [&](const record::Sample& sample) {
+    recorder.append(sample);
+    run.add(sample);
+  };
+
+  // The mission. Each target carries the time it applies from (requested_at_s); the governor uses
+  // the latest whose time has come. In lockstep the whole mission goes out before anything starts
+  // (latched, 16 deep, so the late-joining governor gets all of it) and every step sees its target
+  // exactly as in `fgctl sim`; in real time each target is published when its time comes.
+  std::size_t next_target = 0;
+  auto publish_targets_until = [&](double t) {
+    while (next_target < scenario.targets.size() && scenario.targets[next_target].time <= t + 1e-9) {
+      const auto& target = scenario.targets[next_target];
+      dds::TargetReference m;
+      m.vehicle_id = vehicle;
+      m.seq = static_cast<std::int64_t>(next_target);
+      m.r = {target.r(0), target.r(1), 0.0};
+      m.requested_at_s = target.time;
+      target_writer->write(m);
+      ++next_target;
+    }
+  };
+  const bool lockstep = d.mode == "lockstep";
+  publish_targets_until(lockstep ? std::numeric_limits<double>::infinity() : 0.0);
+
+  install_interrupt_handlers();
+  const std::string bin = executable_dir();
+  std::vector<std::unique_ptr<ChildProcess>> children;
+  for (const auto& s : plan) {
+    std::vector<std::string> argv_child = {bin + "/" + s.binary, "--scenario", scenario.path, "--domain",
+                                           std::to_string(domain), "--dds-vendor", dds::vendor_name(s.vendor),
+                                           "--log-level", args.get("log-level")};
+    if (args.has("dds-config")) {
+      argv_child.push_back("--dds-config");
+      argv_child.push_back(args.get("dds-config"));
+    }
+    argv_child.insert(argv_child.end(), s.extra.begin(), s.extra.end());
+    children.push_back(std::make_unique<ChildProcess>(s.name, argv_child, out_dir + "/logs/" + s.name + ".log"));
+  }
+  if (!quiet)
+    std::fprintf(stderr, "run: %s with %s (N = %d), %s, %s; %lld steps; outputs in %s\n", scenario.name.c_str(),
+                 d.controller.c_str(), d.horizon, d.mode.c_str(), d.vendor.c_str(), static_cast<long long>(steps),
+                 out_dir.c_str());
+
+  const auto started = Clock::now();
+  auto last_progress = started;
+  std::string stopped_because;
+  std::optional<Clock::time_point> plant_done_at;
+  while (stopped_because.empty()) {
+    tap.wait_and_drain(20ms, sink);
+    const std::int64_t k = run.contiguous_steps();
+    if (k >= 0) publish_targets_until(static_cast<double>(k) * ts);
+    if (k >= steps) stopped_because = "completed";
+    else if (g_interrupted) stopped_because = "interrupted";
+    else if (std::chrono::duration<double>(Clock::now() - started).count() > timeout_s) stopped_because = "timed out";
+    for (auto& child : children)
+      if (stopped_because.empty() && !child->running()) {
+        if (child->name() == "plant_sim" && child->exit_code() == 0) {
+          if (!plant_done_at) plant_done_at = Clock::now();
+          else if (Clock::now() - *plant_done_at > 2s) stopped_because = "the plant finished";
+        } else {
+          stopped_because = child->name() + " exited with code " + std::to_string(child->exit_code());
+        }
+      }
+    if (!quiet && Clock::now() - last_progress > 1s) {
+      last_progress = Clock::now();
+      std::fprintf(stderr, "run: t = %6.2f s of %.2f s (step %lld/%lld), %llu samples recorded\n",
+                   std::max<double>(0.0, static_cast<double>(k) * ts), scenario.duration, static_cast<long long>(std::max<std::int64_t>(k, 0)),
+                   static_cast<long long>(steps), static_cast<unsigned long long>(recorder.total()));
+    }
+  }
+  // The last step's command and status, then stop everyone.
+  const auto settle_until = Clock::now() + (stopped_because == "completed" ? 1000ms : 200ms);
+  while (Clock::now() < settle_until && !(run.has_command(steps) && run.has_status(steps))) tap.wait_and_drain(10ms, sink);
+  for (auto& child : children) child->stop();
+  tap.drain(sink);
+  recorder.close();
+  if (!quiet) {
+    std::fprintf(stderr, "run: %s after %.1f s of wall-clock time; %llu samples in %s\n", stopped_because.c_str(),
+                 std::chrono::duration<double>(Clock::now() - started).count(),
+                 static_cast<unsigned long long>(recorder.total()), recorder.path().c_str());
+    std::string counts;
+    for (const auto& [topic, count] : recorder.counts()) counts += " " + topic + " " + std::to_string(count);
+    std::fprintf(stderr, "run: recorded%s\n", counts.c_str());
+    for (const auto& [topic, count] : tap.rejected())
+      if (count > 0) std::fprintf(stderr, "run: %llu malformed samples rejected on %s\n", static_cast<unsigned long long>(count), topic.c_str());
+  }
+  if (run.contiguous_steps() < 0) {
+    std::cerr << "fgctl run: no plant state was received (" << stopped_because << "); see " << out_dir << "/logs/\n";
+    return cli::kFailure;
+  }
+  const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir);
+  if (!args.has("no-figures")) write_figures(out_dir, quiet);
+  print_run(summary, out_dir, args.has("json"));
+  if (stopped_because != "completed") {
+    std::cerr << "fgctl run: incomplete run (" << stopped_because << "): " << run.contiguous_steps() << " of " << steps
+              << " steps; outputs cover what was recorded\n";
+    return g_interrupted ? 130 : cli::kFailure;
+  }
+  return summary.safety().violations() == 0 ? cli::kOk : cli::kSafetyViolated;
+}
+
+}  // namespace fg::fgctl
+
+namespace fg::fgctl {
+
+int record_command(int argc, char** argv, int first) {
+  cli::Args args("fgctl record",
+                 "Joins a running system and records every fg/ topic into a record file until Ctrl-C or\n"
+                 "--duration. `fgctl report` rebuilds a run's outputs from it when it holds the scenario.",
+                 {{"out", "FILE", "record file to write", ""},
+                  {"scenario", "FILE", "the scenario the system runs (stored in the record for `fgctl report`)", ""},
+                  {"controller", "NAME", "stored in the record header", "fg-nmpc"},
+                  {"horizon", "N", "stored in the record header", "5"},
+                  {"mode", "MODE", "stored in the record header", "lockstep"},
+                  {"domain", "ID", "DDS domain id", "0"},
+                  {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
+                  {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
+                  {"vehicle", "ID", "vehicle id", "uav0"},
+                  {"duration", "S", "stop after this many seconds (default: until Ctrl-C)", ""},
+                  {"quiet", "", "no progress on stderr", ""}});
+  if (!args.parse(argc, argv, first)) return cli::kOk;
+  if (!args.has("out")) throw cli::UsageError("fgctl record: --out FILE is required (see --help)");
+  record::RecordHeader header;
+  header.set_format_version(record::kRecordFormatVersion);
+  header.set_created_unix_ns(system_now_ns());
+  header.set_controller(args.get("controller"));
+  header.set_horizon(args.get_int("horizon"));
+  header.set_mode(args.get("mode"));
+  if (args.has("scenario")) {
+    try {
+      const auto scenario = config::load_scenario_file(args.get("scenario"));
+      header.set_scenario_path(scenario.path);
+      header.set_scenario_text(read_file(scenario.path));
+    } catch (const config::ScenarioError& e) {
+      std::cerr << "fgctl record: " << e.what() << '\n';
+      return cli::kBadInput;
+    }
+  }
+  dds::ParticipantConfig pc;
+  pc.domain_id = args.get_int("domain");
+  if (pc.domain_id < 0 || pc.domain_id > 232) throw cli::UsageError("fgctl record: --domain must be in 0..232");
+  pc.vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
+  pc.config_file = args.get("dds-config");
+  pc.name = "fgctl-record";
+  header.set_domain_id(pc.domain_id);
+  (*header.mutable_vendors())["fgctl"] = dds::vendor_name(pc.vendor);
+  const double duration = args.has("duration") ? args.get_double("duration") : -1.0;
+  auto participant = dds::Participant::create(pc);
+  TopicTap tap(*participant, args.get("vehicle"));
+  record::RecordWriter recorder(args.get("out"), header);
+  install_interrupt_handlers();
+  const auto started = Clock::now();
+  auto last_progress = started;
+  const bool quiet = args.has("quiet");
+  while (!g_interrupted && (duration < 0 || std::chrono::duration<double>(Clock::now() - started).count() < duration)) {
+    tap.wait_and_drain(50ms, [&](const record::Sample& s) { recorder.append(s); });
+    if (!quiet && Clock::now() - last_progress > 1s) {
+      last_progress = Clock::now();
+      std::fprintf(stderr, "record: %llu samples\n", static_cast<unsigned long long>(recorder.total()));
+    }
+  }
+  tap.drain([&](const record::Sample& s) { recorder.append(s); });
+  recorder.close();
+  for (const auto& [topic, count] : recorder.counts())
+    std::printf("%-26s %llu\n", topic.c_str(), static_cast<unsigned long long>(count));
+  std::printf("%llu samples in %s\n", static_cast<unsigned long long>(recorder.total()), recorder.path().c_str());
+  return cli::kOk;
+}
+
+int report_command(int argc, char** argv, int first) {
+  cli::Args args("fgctl report",
+                 "Rebuilds a run's outputs (summary.json, trajectory.csv, figures/) from its record file\n"
+                 "alone: usage `fgctl report RECORD [--out DIR]`.",
+                 {{"out", "DIR", "output folder (default: <record's folder>/report)", ""},
+                  {"no-figures", "", "do not draw the figures", ""},
+                  {"json", "", "print summary.json to stdout instead of the table", ""},
+                  {"quiet", "", "no progress on stderr", ""}});
+  std::string path;
+  std::vector<char*> rest = {argv[0]};
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (path.empty() && !a.empty() && a[0] != '-' && (i == first || std::string(argv[i - 1]) != "--out")) path = a;
+    else rest.push_back(argv[i]);
+  }
+  if (!args.parse(static_cast<int>(rest.size()), rest.data(), 1)) return cli::kOk;
+  if (path.empty()) throw cli::UsageError("fgctl report: a RECORD file is required (see --help)");
+  services::RunAssembler run;
+  config::LoadedScenario scenario;
+  RunDescription d;
+  try {
+    record::RecordReader reader(path);
+    const auto& header = reader.header();
+    if (header.scenario_text().empty())
+      throw record::RecordError(path + ": the record holds no scenario (record with --scenario)");
+    scenario = config::parse_scenario(header.scenario_text(), header.scenario_path());
+    d.controller = header.controller();
+    d.horizon = header.horizon();
+    d.mode = header.mode();
+    d.vendor = vendor_label(header);
+    record::Sample sample;
+    while (reader.next(&sample)) run.add(sample);
+    if (reader.truncated())
+      std::cerr << "fgctl report: " << path << ": the last entry was cut short (" << reader.truncated_bytes()
+                << " bytes); the " << reader.samples_read() << " before it are used\n";
+  } catch (const record::RecordError& e) {
+    std::cerr << "fgctl report: " << e.what() << '\n';
+    return cli::kBadInput;
+  } catch (const config::ScenarioError& e) {
+    std::cerr << "fgctl report: the record's scenario: " << e.what() << '\n';
+    return cli::kBadInput;
+  }
+  if (run.contiguous_steps() < 0) {
+    std::cerr << "fgctl report: " << path << ": no plant state recorded\n";
+    return cli::kBadInput;
+  }
+  const std::string out_dir =
+      args.has("out") ? args.get("out") : (std::filesystem::path(path).parent_path() / "report").string();
+  const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir);
+  if (!args.has("no-figures")) write_figures(out_dir, args.has("quiet"));
+  print_run(summary, out_dir, args.has("json"));
+  return summary.safety().violations() == 0 ? cli::kOk : cli::kSafetyViolated;
+}
+
+}  // namespace fg::fgctl

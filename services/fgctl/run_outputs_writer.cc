@@ -1,0 +1,78 @@
+#include "services/fgctl/run_outputs_writer.h"
+
+#include "common/record/run_outputs.h"
+#include "services/fgctl/summary_table.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <iostream>
+#include <unistd.h>
+
+namespace fg::fgctl {
+
+std::string vendor_label(const record::RecordHeader& header) {
+  std::string first, all;
+  bool mixed = false;
+  for (const auto& [service, vendor] : std::map<std::string, std::string>(header.vendors().begin(), header.vendors().end())) {
+    if (service == "fgctl") continue;
+    if (first.empty()) first = vendor;
+    mixed = mixed || vendor != first;
+    all += (all.empty() ? "" : ",") + service + "=" + vendor;
+  }
+  return mixed ? all : first;
+}
+
+record::RunSummary write_run_outputs(const services::RunAssembler& run, const config::LoadedScenario& scenario,
+                                     const RunDescription& d, const std::string& out_dir) {
+  std::filesystem::create_directories(out_dir);
+  const record::RunSummary summary = run.summary(scenario, d.controller, d.horizon, d.mode, d.vendor);
+  record::write_summary_json(summary, out_dir + "/summary.json");
+  record::write_trajectory_csv<services::Model>(run.result(scenario), out_dir + "/trajectory.csv");
+  return summary;
+}
+
+namespace {
+// scripts/report.py of this source tree: $FG_REPORT_SCRIPT, else beside the binary (build/bin/../../scripts).
+std::string report_script() {
+  if (const char* env = std::getenv("FG_REPORT_SCRIPT")) return env;
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) return {};
+  exe[n] = '\0';
+  const auto candidate = std::filesystem::path(exe).parent_path() / ".." / ".." / "scripts" / "report.py";
+  return std::filesystem::exists(candidate) ? std::filesystem::canonical(candidate).string() : std::string();
+}
+}  // namespace
+
+bool write_figures(const std::string& out_dir, bool quiet) {
+  const std::string script = report_script();
+  if (script.empty()) {
+    std::cerr << "report: scripts/report.py not found (set FG_REPORT_SCRIPT); no figures\n";
+    return false;
+  }
+  const std::string command = "/usr/bin/python3 '" + script + "' '" + out_dir + "' --quiet" + (quiet ? " > /dev/null" : "");
+  const int status = std::system(command.c_str());
+  if (status != 0) {
+    std::cerr << "report: " << script << " failed (status " << status << "); no figures\n";
+    return false;
+  }
+  return true;
+}
+
+void print_run(const record::RunSummary& summary, const std::string& out_dir, bool json) {
+  if (json) {
+    std::string text;
+    google::protobuf::util::JsonPrintOptions print;
+    print.preserve_proto_field_names = true;
+    print.always_print_primitive_fields = true;
+    (void)google::protobuf::util::MessageToJsonString(summary, &text, print);
+    std::cout << text << '\n';
+  } else {
+    print_summary(summary, out_dir);
+  }
+}
+
+}  // namespace fg::fgctl

@@ -1,0 +1,103 @@
+// fg_perception: the ground-truth world of the scenario. Publishes the known obstacle map
+// (fg/perception/obstacles, latched, versioned): every obstacle, or with a sensing radius only those
+// the vehicle has come within range of (the "a priori unknown environment"). For every plant state
+// it publishes the true clearance on the ground truth (fg/safety/clearance).
+#include "services/common/control_stack.h"
+#include "services/common/convert.h"
+#include "services/common/runtime.h"
+
+#include <chrono>
+#include <vector>
+
+namespace fg::services {
+namespace {
+
+using namespace std::chrono_literals;
+
+int perception_main(int argc, char** argv) {
+  auto options = standard_options();
+  options.push_back({"sensing-radius", "M", "obstacles enter the map within this distance (0: all, the paper)", ""});
+  cli::Args args("fg_perception",
+                 "Perception: publishes the known obstacle map (latched, versioned) and the true clearance\n"
+                 "of every plant state on the ground-truth world (FCL distances).",
+                 options);
+  if (!args.parse(argc, argv, 1)) return cli::kOk;
+  ServiceContext c = make_context(args, "perception");
+  const auto& s = c.scenario;
+  const double sensing_radius = args.has("sensing-radius") ? args.get_double("sensing-radius") : s.sensing_radius;
+  if (!(sensing_radius >= 0.0)) throw cli::UsageError("--sensing-radius: must be >= 0");
+  const geometry::ObstacleMap truth = s.make_map();
+  const model::PlanarQuadrotor plant(s.vehicle);
+
+  auto& p = *c.participant;
+  auto maps = p.writer<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched);
+  auto safety = p.writer<dds::SafetyStatus>(dds::topics::kSafety, dds::QosProfile::kReliableLog, writer_options());
+  auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {}, {c.vehicle_id});
+
+  // The known map keeps the ground truth's order, so that distances, and so the controllers'
+  // arithmetic, match a run that knew everything from the start.
+  std::vector<bool> known(static_cast<std::size_t>(truth.size()), sensing_radius == 0.0);
+  std::uint64_t version = 0;
+  auto publish_map = [&] {
+    geometry::ObstacleMap map(truth.vehicle_radius());
+    std::vector<std::uint32_t> ids;
+    for (int i = 0; i < truth.size(); ++i)
+      if (known[static_cast<std::size_t>(i)]) {
+        map.add(truth.spec(i));
+        ids.push_back(static_cast<std::uint32_t>(i));
+      }
+    maps->write(to_message(map, ids, c.vehicle_id, ++version));
+    FG_LOG_INFO("map v%llu: %d of %d obstacles", static_cast<unsigned long long>(version), map.size(), truth.size());
+  };
+  auto sense = [&](const Model::State& x) {
+    bool grew = false;
+    for (int i = 0; i < truth.size(); ++i) {
+      const auto index = static_cast<std::size_t>(i);
+      if (!known[index] && truth.distance(i, plant.position(x)).distance <= sensing_radius) known[index] = grew = true;
+    }
+    return grew;
+  };
+  sense(s.initial_state);
+  publish_map();
+  const auto lower = plant.input_lower(), upper = plant.input_upper();
+  while (!stop_requested()) {
+    dds::PlantState state;
+    if (!states->take_within(state, 100ms)) continue;
+    Model::State x;
+    Model::Input u;
+    try {
+      x = state_from(state.x, "plant state x");
+      u = input_from(state.u_applied, "plant state u_applied");
+    } catch (const ConversionError& e) {
+      FG_LOG_WARN("state %lld rejected: %s", static_cast<long long>(state.seq), e.what());
+      continue;
+    }
+    if (sensing_radius > 0.0 && sense(x)) publish_map();
+    dds::SafetyStatus status;
+    status.vehicle_id = c.vehicle_id;
+    status.seq = state.seq;
+    status.sim_time_s = state.sim_time_s;
+    if (truth.size() > 0) {
+      const geometry::DistanceQuery nearest = truth.nearest(plant.position(x));
+      status.min_clearance_m = nearest.distance;
+      status.nearest_obstacle = nearest.obstacle;
+      status.clearance_violated = nearest.distance < 0.0;
+    } else {
+      status.min_clearance_m = 1e9;
+    }
+    for (const auto& b : plant.state_bounds())
+      if (x(b.index) < b.lower || x(b.index) > b.upper) status.state_bound_violated = true;
+    status.input_bound_violated = (u.array() < lower.array()).any() || (u.array() > upper.array()).any();
+    safety->write(status);
+  }
+  FG_LOG_INFO("stopped; map v%llu; %llu states rejected at the boundary", static_cast<unsigned long long>(version),
+              static_cast<unsigned long long>(states->status().rejected));
+  return cli::kOk;
+}
+
+}  // namespace
+}  // namespace fg::services
+
+int main(int argc, char** argv) {
+  return fg::services::run_service("fg_perception", argc, argv, fg::services::perception_main);
+}

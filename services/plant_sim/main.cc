@@ -1,0 +1,175 @@
+// fg_plant_sim: the plant (26) integrated with RK4 substeps; publishes fg/plant/state, applies
+// fg/control/command. Lockstep: state k, then wait for the command answering k, then step. Real
+// time: a step every Ts of the wall clock under the zero-order hold of the latest command.
+#include "common/control/simulation.h"
+#include "services/common/control_stack.h"
+#include "services/common/convert.h"
+#include "services/common/runtime.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <thread>
+
+namespace fg::services {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+enum class Mode { kLockstep, kRealtime };
+enum class Failsafe { kHover, kHold };
+
+struct PlantOptions {
+  Mode mode = Mode::kLockstep;
+  int steps = 0;
+  std::chrono::milliseconds command_timeout{2000};
+  std::chrono::milliseconds start_timeout{60000};
+  Failsafe failsafe = Failsafe::kHover;
+  double process_noise = 0.0;  // standard deviation added to the velocities per step [m/s, rad/s]
+  double mass_scale = 1.0;     // the plant's mass against the model's
+  unsigned seed = 1;
+};
+
+int plant_main(int argc, char** argv) {
+  auto options = standard_options();
+  options.push_back({"mode", "MODE", "lockstep | realtime", "lockstep"});
+  options.push_back({"steps", "K", "last step k (default: the scenario's duration / Ts)", ""});
+  options.push_back({"command-timeout-ms", "MS", "lockstep: wait this long for a command, then the failsafe", "2000"});
+  options.push_back({"start-timeout-ms", "MS", "lockstep: wait this long for the first command", "60000"});
+  options.push_back({"failsafe", "NAME", "hover (u = m g, 0) | hold (the last command)", "hover"});
+  options.push_back({"process-noise", "STD", "noise on the velocities per step (default off)", "0"});
+  options.push_back({"mass-scale", "S", "plant mass / model mass (default 1: no mismatch)", "1"});
+  options.push_back({"seed", "N", "noise seed", "1"});
+  options.push_back({"wait-for-readers", "N", "start once N readers of fg/plant/state matched (or the start timeout)", "1"});
+  cli::Args args("fg_plant_sim",
+                 "The plant simulator: integrates the planar quadrotor (26) with RK4 substeps, publishes\n"
+                 "fg/plant/state and applies fg/control/command (lockstep or real time).",
+                 options);
+  if (!args.parse(argc, argv, 1)) return cli::kOk;
+  PlantOptions o;
+  const std::string mode = args.get("mode");
+  if (mode == "lockstep") o.mode = Mode::kLockstep;
+  else if (mode == "realtime") o.mode = Mode::kRealtime;
+  else throw cli::UsageError("--mode: unknown '" + mode + "' (known: lockstep, realtime)");
+  const std::string failsafe = args.get("failsafe");
+  if (failsafe == "hover") o.failsafe = Failsafe::kHover;
+  else if (failsafe == "hold") o.failsafe = Failsafe::kHold;
+  else throw cli::UsageError("--failsafe: unknown '" + failsafe + "' (known: hover, hold)");
+  o.command_timeout = std::chrono::milliseconds(args.get_int("command-timeout-ms"));
+  o.start_timeout = std::chrono::milliseconds(args.get_int("start-timeout-ms"));
+  if (o.command_timeout <= 0ms || o.start_timeout <= 0ms) throw cli::UsageError("timeouts must be > 0");
+  o.process_noise = args.get_double("process-noise");
+  o.mass_scale = args.get_double("mass-scale");
+  if (!(o.process_noise >= 0.0) || !(o.mass_scale > 0.0)) throw cli::UsageError("--process-noise >= 0, --mass-scale > 0");
+  o.seed = static_cast<unsigned>(args.get_int("seed"));
+  const int readers_expected = args.get_int("wait-for-readers");
+  if (readers_expected < 0) throw cli::UsageError("--wait-for-readers: must be >= 0");
+  ServiceContext c = make_context(args, "plant_sim");
+  const auto& s = c.scenario;
+  const double ts = s.governor.sample_time;
+  o.steps = args.has("steps") ? args.get_int("steps") : static_cast<int>(std::floor(s.duration / ts + 1e-9));
+
+  model::PlanarQuadrotorParameters truth_parameters = s.vehicle;
+  truth_parameters.mass *= o.mass_scale;
+  const model::PlanarQuadrotor plant(truth_parameters);
+  const Model fine(plant, ts / s.plant_substeps, 1);
+  const Model::Input hover = plant.equilibrium_input(plant.reference_of_state(s.initial_state));
+  std::mt19937 noise_source(o.seed);
+  std::normal_distribution<double> noise(0.0, o.process_noise > 0.0 ? o.process_noise : 1.0);
+
+  auto& p = *c.participant;
+  auto states = p.writer<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, writer_options());
+  auto commands = p.reader<dds::ControlCommand>(dds::topics::kControlCommand, dds::QosProfile::kCommand, {}, {c.vehicle_id});
+
+  Model::State x = s.initial_state;
+  Model::Input applied = hover;
+  Model::Input held = hover;
+  std::uint64_t failsafes = 0;
+  auto publish = [&](int k) {
+    dds::PlantState m;
+    m.vehicle_id = c.vehicle_id;
+    m.seq = k;
+    m.sim_time_s = k * ts;
+    m.x = to_vector(x);
+    m.u_applied = to_vector(applied);
+    states->write(m);
+  };
+  // The command answering step k, if one arrives by `until`; older ones are dropped.
+  auto command_for = [&](int k, Clock::time_point until, Model::Input* u) {
+    dds::ControlCommand command;
+    while (commands->take_within(command, std::max<Clock::duration>(until - Clock::now(), 0ns))) {
+      if (command.seq != k) continue;
+      try {
+        *u = input_from(command.u, "command u");
+        return true;
+      } catch (const ConversionError& e) {
+        FG_LOG_WARN("command %d rejected: %s", k, e.what());
+      }
+    }
+    return false;
+  };
+  auto step_plant = [&](const Model::Input& u) {
+    x = control::integrate_sample<Model>(fine, s.plant_substeps, x, u, nullptr);
+    if (o.process_noise > 0.0)
+      for (int i = Model::kStates / 2; i < Model::kStates; ++i) x(i) += noise(noise_source);
+    applied = u;
+  };
+
+  // Discovery across vendors can take seconds: a state published before its readers matched would
+  // be lost to them (volatile), so the plant starts when they are all there.
+  if (!states->wait_for_readers(readers_expected, o.start_timeout))
+    FG_LOG_WARN("only %d of %d readers of %s matched within %lld ms; starting anyway", states->status().matched_readers,
+                readers_expected, dds::topics::kPlantState, static_cast<long long>(o.start_timeout.count()));
+  FG_LOG_INFO("%s, %d steps of %.3f s, %d substeps", mode.c_str(), o.steps, ts, s.plant_substeps);
+  if (o.mode == Mode::kLockstep) {
+    for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
+      publish(k);
+      if (k == o.steps) break;
+      Model::Input u;
+      const auto timeout = k == 0 ? o.start_timeout : o.command_timeout;
+      const auto give_up = Clock::now() + timeout;
+      bool got = false;
+      while (!got && !stop_requested() && Clock::now() < give_up) {
+        // Ask again now and then: a governor that joined late has not seen state k.
+        got = command_for(k, std::min(give_up, Clock::now() + 250ms), &u);
+        if (!got && Clock::now() < give_up) publish(k);
+      }
+      if (stop_requested()) break;
+      if (!got) {
+        ++failsafes;
+        u = o.failsafe == Failsafe::kHover ? hover : held;
+        FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k, static_cast<long long>(timeout.count()),
+                    failsafe.c_str());
+      }
+      held = u;
+      step_plant(u);
+      if (!x.allFinite()) {
+        FG_LOG_ERROR("the state is no longer finite at step %d", k + 1);
+        return cli::kFailure;
+      }
+    }
+  } else {
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
+    auto tick = Clock::now();
+    for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
+      publish(k);
+      if (k == o.steps) break;
+      tick += period;
+      Model::Input u;
+      if (command_for(k, tick, &u)) held = u;  // else the last command holds
+      else ++failsafes;
+      std::this_thread::sleep_until(tick);
+      step_plant(held);
+    }
+  }
+  FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time; %llu commands rejected at the boundary",
+              o.steps * ts, static_cast<unsigned long long>(failsafes),
+              static_cast<unsigned long long>(commands->status().rejected));
+  return cli::kOk;
+}
+
+}  // namespace
+}  // namespace fg::services
+
+int main(int argc, char** argv) { return fg::services::run_service("fg_plant_sim", argc, argv, fg::services::plant_main); }

@@ -1,0 +1,238 @@
+// `fgctl run` end to end: four service processes over real DDS (inside this test's private network
+// namespace), against `fgctl sim` of the same scenario. Domains 140..159 are this file's.
+#include "common/record/topic_record.h"
+#include "idl/run_summary.pb.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string output;
+};
+
+ProcessResult run_fgctl(const std::string& args) {
+  const std::string command = std::string(FG_FGCTL) + " " + args + " 2>&1";
+  ProcessResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) r.output.append(buffer, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// stdout of a shell command (the pattern trick 14[5] keeps pgrep from matching this shell).
+std::string shell(const std::string& command) {
+  std::string out;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return "popen failed";
+  char buffer[4096];
+  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+  pclose(pipe);
+  return out;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fg::record::RunSummary read_summary(const std::string& dir) {
+  fg::record::RunSummary summary;
+  const auto status = google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary);
+  EXPECT_TRUE(status.ok()) << dir << ": " << status.ToString();
+  return summary;
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("fgctl_run_test_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto"; }
+
+// trajectory.csv as rows of numbers: k, t, the six states and the two inputs.
+std::vector<std::vector<double>> states_and_inputs(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::vector<double> row;
+    std::string field;
+    for (int c = 0; c < 10 && std::getline(fields, field, ','); ++c) row.push_back(std::stod(field));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+void expect_safe_and_complete(const fg::record::RunSummary& s) {
+  EXPECT_EQ(s.safety().violations(), 0);
+  for (const auto& t : s.targets()) {
+    EXPECT_FALSE(t.reached_at_s().has_null_value()) << "target [" << t.r(0) << ", " << t.r(1) << "] never reached";
+    EXPECT_LE(t.final_error_m(), 0.05);
+  }
+}
+
+struct VendorCase {
+  std::string name;
+  std::string flags;
+  int domain;
+};
+
+void PrintTo(const VendorCase& c, std::ostream* out) { *out << c.name; }
+
+class LockstepRun : public ::testing::TestWithParam<VendorCase> {
+ protected:
+  static void SetUpTestSuite() {
+    reference_dir_ = temp_dir("sim");
+    const auto r = run_fgctl("sim --quiet --horizon 5 --scenario " + scenario("paper_fig3") + " --out " + reference_dir_);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(reference_dir_); }
+  static std::string reference_dir_;
+};
+std::string LockstepRun::reference_dir_;
+
+// The distributed trajectory equals the in-process one to 1e-9 at every step, and the run is a
+// complete Fig. 3 flight; its record alone gives the same summary back.
+TEST_P(LockstepRun, EqualsInProcessTrajectoryAndReportReproducesSummary) {
+  const VendorCase& c = GetParam();
+  const std::string dir = temp_dir(c.name);
+  const auto r = run_fgctl("run --quiet --no-figures --mode lockstep --horizon 5 --domain " + std::to_string(c.domain) +
+                           " " + c.flags + " --scenario " + scenario("paper_fig3") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output << read_file(dir + "/logs/governor.log") << read_file(dir + "/logs/nmpc.log");
+  const auto summary = read_summary(dir);
+  EXPECT_EQ(summary.mode(), "lockstep");
+  expect_safe_and_complete(summary);
+
+  const auto distributed = states_and_inputs(dir + "/trajectory.csv");
+  const auto in_process = states_and_inputs(reference_dir_ + "/trajectory.csv");
+  ASSERT_EQ(distributed.size(), in_process.size());
+  double worst = 0.0;
+  std::size_t worst_row = 0;
+  for (std::size_t k = 0; k < in_process.size(); ++k) {
+    ASSERT_EQ(distributed[k].size(), in_process[k].size());
+    for (std::size_t j = 2; j < in_process[k].size(); ++j) {
+      const double d = std::abs(distributed[k][j] - in_process[k][j]);
+      if (d > worst) worst = d, worst_row = k;
+    }
+  }
+  EXPECT_LE(worst, 1e-9) << "largest difference at step " << worst_row;
+
+  const std::string report_dir = dir + "/from_record";
+  const auto rep = run_fgctl("report " + dir + "/record.fgrec --no-figures --quiet --out " + report_dir);
+  ASSERT_EQ(rep.exit_code, 0) << rep.output;
+  // Equal as messages (the JSON text orders map entries as protobuf's hash maps iterate).
+  const auto rebuilt = read_summary(report_dir);
+  std::string difference;
+  google::protobuf::util::MessageDifferencer differencer;
+  differencer.ReportDifferencesToString(&difference);
+  EXPECT_TRUE(differencer.Compare(rebuilt, summary)) << difference;
+  EXPECT_EQ(read_file(report_dir + "/trajectory.csv"), read_file(dir + "/trajectory.csv"));
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Vendors, LockstepRun,
+    ::testing::Values(VendorCase{"cyclonedds", "--dds-vendor cyclonedds", 140},
+                      VendorCase{"fastdds", "--dds-vendor fastdds", 141},
+                      VendorCase{"mixed", "--dds-vendor cyclonedds --governor-vendor cyclonedds --nmpc-vendor fastdds "
+                                          "--plant-vendor fastdds",
+                                 142}),
+    [](const ::testing::TestParamInfo<VendorCase>& param_info) { return param_info.param.name; });
+
+// The "a priori unknown environment": with a 3 m sensing radius obstacles enter the map as the
+// vehicle approaches, and the flight stays collision-free and reaches its targets.
+TEST(FgctlRun, SensingRadiusRevealsObstaclesOnTheWay) {
+  const std::string dir = temp_dir("sensing");
+  const auto r = run_fgctl("run --quiet --no-figures --domain 143 --sensing-radius 3 --scenario " + scenario("paper_fig3") +
+                           " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_safe_and_complete(read_summary(dir));
+  fg::record::RecordReader reader(dir + "/record.fgrec");
+  fg::record::Sample sample;
+  std::vector<int> sizes;
+  std::set<unsigned long> versions;
+  while (reader.next(&sample))
+    if (sample.has_obstacle_map() && versions.insert(sample.obstacle_map().version()).second)
+      sizes.push_back(sample.obstacle_map().obstacles_size());
+  ASSERT_GE(sizes.size(), 3u) << "the map should grow in several versions";
+  EXPECT_LT(sizes.front(), sizes.back());
+  EXPECT_TRUE(std::is_sorted(sizes.begin(), sizes.end()));
+  std::filesystem::remove_all(dir);
+}
+
+// Real time: the plant steps on the wall clock; the run completes and reports its command latency.
+TEST(FgctlRun, RealTimeModeCompletesAndReportsLatency) {
+  const std::string dir = temp_dir("realtime");
+  const auto r = run_fgctl("run --quiet --no-figures --mode realtime --duration 3 --domain 144 --scenario " +
+                           scenario("paper_fig3") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s.mode(), "realtime");
+  EXPECT_EQ(s.steps(), 61);
+  EXPECT_EQ(s.safety().violations(), 0);
+  ASSERT_TRUE(s.timing_ms().has_command_latency());
+  EXPECT_GT(s.timing_ms().command_latency().p50(), 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+// Ctrl-C: fgctl stops every service, keeps what it recorded and says the run is incomplete.
+TEST(FgctlRun, InterruptStopsEveryServiceAndKeepsTheRecord) {
+  const std::string dir = temp_dir("interrupt");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = dir;
+    const std::string sc = scenario("paper_fig3_long");
+    execl(FG_FGCTL, FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--domain", "145", "--scenario",
+          sc.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the run is flying (states recorded), then interrupt it.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < until &&
+         (!std::filesystem::exists(dir + "/record.fgrec") || std::filesystem::file_size(dir + "/record.fgrec") < 20000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  // No service of this run is left (each had --domain 145 on its command line).
+  EXPECT_EQ(shell("pgrep -f -- 'fg_[a-z_]* .*--domain 14[5]'"), "");
+  fg::record::RecordReader reader(dir + "/record.fgrec");
+  fg::record::Sample sample;
+  int states = 0;
+  while (reader.next(&sample)) states += sample.has_plant_state();
+  EXPECT_GT(states, 10);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
