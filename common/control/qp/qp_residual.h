@@ -61,6 +61,7 @@ struct KktVector {
 struct ResidualSummary {
   double dual = 0.0, eq = 0.0, ineq = 0.0;  // residual norms
   double comp = 0.0;                         // sum of t lam, tau kappa included
+  double natural = 0.0;  // max min(t, lam) over the pairs that exist (natural residual)
   double Pz = 0.0;       // ||P z||
   double FtyCtl = 0.0;   // ||F'y + C'lam|| (the Farkas certificate residual)
   double Fz = 0.0;       // ||F z||
@@ -116,7 +117,8 @@ class Residual {
     out.stationarity = sum.dual / tau / (1.0 + std::max({norm_q, sum.Pz / tau, sum.FtyCtl / tau}));
     out.dynamics = sum.eq / tau / (1.0 + std::max(norm_f, sum.Fz_terms / tau));
     out.inequality = sum.ineq / tau / (1.0 + std::max({norm_b, sum.Cz / tau, sum.t / tau}));
-    out.complementarity = (sum.comp - r.comp_tau) / (tau * tau) / std::max(1.0, std::abs(objective(tau)));
+    out.complementarity = std::max((sum.comp - r.comp_tau) / (tau * tau) / std::max(1.0, std::abs(objective(tau))),
+                                   sum.natural / tau / (1.0 + std::max(norm_b, norm_q)));
     return out;
   }
   Residuals absolute(double tau) const {
@@ -124,7 +126,7 @@ class Residual {
     out.stationarity = sum.dual / tau;
     out.dynamics = sum.eq / tau;
     out.inequality = sum.ineq / tau;
-    out.complementarity = (sum.comp - r.comp_tau) / (tau * tau);
+    out.complementarity = std::max((sum.comp - r.comp_tau) / (tau * tau), sum.natural / tau);
     return out;
   }
   // QP cost at v / tau.
@@ -206,7 +208,7 @@ class Residual {
         sum.fy += st.d.dot(vn.y);
       }
       // ineq rows: C z + b tau + t.
-      soft_rows(st.E, b.soft_on_u ? &st.L : nullptr, st.c, vi, tau, ri);
+      soft_rows(st.E, b.soft_on_u ? &st.L : nullptr, st.c, b.slack_bound, vi, tau, ri);
       hard_rows(st.G, b.hard_on_u ? &st.H : nullptr, st.h, vi, tau, ri);
       const Vec<NU> lb_row = b.has_lb.cwiseProduct(-vi.u);
       const Vec<NU> ub_row = b.has_ub.cwiseProduct(vi.u);
@@ -224,6 +226,8 @@ class Residual {
       ri.comp_lb = vi.t_lb.cwiseProduct(vi.lam_lb);
       ri.comp_ub = vi.t_ub.cwiseProduct(vi.lam_ub);
       sum.comp += ri.comp_lb.sum() + ri.comp_ub.sum();
+      note_natural(vi.t_lb, vi.lam_lb, b.has_lb);
+      note_natural(vi.t_ub, vi.lam_ub, b.has_ub);
     }
     {
       const auto& tn = p.terminal;
@@ -246,7 +250,7 @@ class Residual {
       note_sum(sum.FtyCtl, vn.lam_soft, vn.lam_slack);
       sum.zPz += vn.x.dot(pzx) + vn.s.dot(pzs);
       sum.qz += tn.q.dot(vn.x) + tn.sigma.dot(vn.s);
-      soft_rows(tn.E, nullptr, tn.c, vn, tau, rn);
+      soft_rows(tn.E, nullptr, tn.c, masks.stages[static_cast<std::size_t>(n)].slack_bound, vn, tau, rn);
       hard_rows(tn.G, nullptr, tn.h, vn, tau, rn);
     }
   }
@@ -258,6 +262,17 @@ class Residual {
   static void note_sum(double& norm, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
     if (a.size() > 0) norm = std::max(norm, (a + b).template lpNorm<Eigen::Infinity>());
   }
+  // Natural residual of complementarity, min(t, lam) = 0 <=> t >= 0, lam >= 0, t lam = 0 (both are
+  // >= 0 here): unlike t lam it bounds the distance to the solution linearly, also for a row whose
+  // multiplier is small at the solution (a soft row with a quadratic slack cost at row ~ 0).
+  template <typename V>
+  void note_natural(const V& t, const V& lam) {
+    if (t.size() > 0) sum.natural = std::max(sum.natural, t.cwiseMin(lam).maxCoeff());
+  }
+  template <typename V>
+  void note_natural(const V& t, const V& lam, const V& exists) {
+    if (t.size() > 0) sum.natural = std::max(sum.natural, t.cwiseMin(lam).cwiseProduct(exists).maxCoeff());
+  }
   static double inf_norm(const Eigen::VectorXd& v) { return v.size() > 0 ? v.template lpNorm<Eigen::Infinity>() : 0.0; }
   template <typename M, typename V>
   static void add_rows_transposed(const M& rows, const Eigen::VectorXd& lam, V& out) {
@@ -265,8 +280,8 @@ class Residual {
   }
 
   // Soft rows: E x + L u - s + c tau + t_soft; comp t_soft .* lam_soft and s .* lam_slack.
-  void soft_rows(const RowBlock<NX>& E, const RowBlock<NU>* L, const Eigen::VectorXd& c, const StageVariable<NX, NU>& vi,
-                 double tau, StageKkt<NX, NU>& ri) {
+  void soft_rows(const RowBlock<NX>& E, const RowBlock<NU>* L, const Eigen::VectorXd& c,
+                 const Eigen::VectorXd& slack_bound, const StageVariable<NX, NU>& vi, double tau, StageKkt<NX, NU>& ri) {
     if (c.size() == 0) return;
     auto& row = ri.ineq_soft;
     row.noalias() = E * vi.x;
@@ -282,6 +297,8 @@ class Residual {
     ri.comp_soft = vi.t_soft.cwiseProduct(vi.lam_soft);
     ri.comp_slack = vi.s.cwiseProduct(vi.lam_slack);
     sum.comp += ri.comp_soft.sum() + ri.comp_slack.sum();
+    note_natural(vi.t_soft, vi.lam_soft);
+    note_natural(vi.s, vi.lam_slack, slack_bound);
   }
   // Hard rows: G x + H u + h tau + t_hard; comp t_hard .* lam_hard.
   void hard_rows(const RowBlock<NX>& G, const RowBlock<NU>* H, const Eigen::VectorXd& h, const StageVariable<NX, NU>& vi,
@@ -298,6 +315,7 @@ class Residual {
     sum.blam += h.dot(vi.lam_hard);
     ri.comp_hard = vi.t_hard.cwiseProduct(vi.lam_hard);
     sum.comp += ri.comp_hard.sum();
+    note_natural(vi.t_hard, vi.lam_hard);
   }
 };
 

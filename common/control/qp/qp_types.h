@@ -23,7 +23,7 @@ struct Settings {
   int max_iterations = 25;
   // Stop when the relative stationarity, dynamics, inequality and complementarity residuals
   // (see Residuals) are all below this.
-  double tolerance = 1e-9;
+  double tolerance = 1e-8;
   // A Farkas certificate (y, lambda) with f'y + b'lambda = 1 is accepted when
   // ||F'y + C'lambda||_inf <= this: no feasible point with ||z||_1 < 1 / tolerance exists.
   // The same threshold applies to the ray of unboundedness.
@@ -39,12 +39,14 @@ struct Settings {
 // Residuals of the KKT conditions of the returned point (infinity norms, gap for complementarity).
 // Relative: stationarity / (1 + max(||(q, r, sigma)||, ||P z||, ||F'y + C'lam||)),
 // dynamics / (1 + max(||(x0, d)||, ||A x||, ||B u||, ||x||)),
-// inequality / (1 + max(||(c, h, lb, ub)||, ||C z||, ||t||)), complementarity / max(1, |cost|).
+// inequality / (1 + max(||(c, h, lb, ub)||, ||C z||, ||t||)), and complementarity: the larger of
+// gap / max(1, |cost|) and the natural residual max min(t, lam) / (1 + max(||(c, h, lb, ub)||,
+// ||(q, r, sigma)||)) (the gap alone allows margins ~ sqrt(gap) on rows with small multipliers).
 struct Residuals {
   double stationarity = 0.0;     // gradient of the Lagrangian in x, u, s
   double dynamics = 0.0;         // x_0 = x0 and (32c)
   double inequality = 0.0;       // row + margin of every inequality (margins >= 0 by construction)
-  double complementarity = 0.0;  // duality gap: sum of margin * multiplier
+  double complementarity = 0.0;  // duality gap (sum of margin * multiplier) and natural residual
 };
 
 // Solution and multipliers, with the sign convention of the Lagrangian

@@ -1,8 +1,15 @@
 #pragma once
 // Dense reference for the structured QP: the whole problem stacked into one dense QP
 //   min 1/2 z'Hz + g'z  s.t.  Aeq z = beq,  C z <= d,     z = (x_0..x_N, u_0..u_{N-1}, s_0..s_N)
-// and solved by a plain primal-dual (Mehrotra) interior-point method on the full KKT matrix with
-// Eigen's PartialPivLU. Shares no code with the Riccati solver.
+// and solved in two phases that share no code with the Riccati solver:
+//  1. a plain primal-dual (Mehrotra) interior-point method on the full KKT matrix (PartialPivLU),
+//     run until its active set is evident;
+//  2. an active-set polish: the equality-constrained KKT system of the rows active at that point
+//     solved directly (PartialPivLU and iterative refinement), rows with a negative multiplier
+//     dropped and violated rows added until every KKT condition holds to `tolerance`.
+// Phase 2 makes the reference exact to rounding (an interior point is off the solution by about
+// its margins, ~sqrt(mu) on degenerate rows such as s >= 0 of an inactive soft row with
+// sigma = 0); `converged` means the polished point passed the KKT check.
 #include "common/control/qp/qp_problem.h"
 
 #include <Eigen/Core>
@@ -23,13 +30,15 @@ struct DenseQp {
 };
 
 struct DenseResult {
-  bool converged = false;
-  int iterations = 0;
-  Eigen::VectorXd z;
+  bool converged = false;     // the returned point meets the KKT conditions to `tolerance`
+  int iterations = 0;         // interior-point iterations
+  int active_set_changes = 0; // rows added or dropped by the polish
+  Eigen::VectorXd z, y, lam;  // solution, equality and inequality multipliers
   double objective = 0.0;
+  double kkt = 0.0;           // largest relative KKT residual of (z, y, lam)
 };
 
-DenseResult solve_dense(const DenseQp& qp, double tolerance = 1e-11, int max_iterations = 200);
+DenseResult solve_dense(const DenseQp& qp, double tolerance = 1e-12, int max_iterations = 200);
 
 // Offsets of the stage blocks in z.
 struct DenseLayout {

@@ -110,6 +110,32 @@ Problem<NX, NU> random_qp(unsigned seed, const RandomQpOptions& o) {
   return p;
 }
 
+// A terminal hard row g'x_N + h <= 0 against the reachable set of x_N (x_0 = x0, the dynamics, the
+// finite input bounds of `p`): min g'x_N over it is m, and h = gap - m. gap > 0: no input sequence
+// meets the row, by `gap` (the input bounds of `p` must be finite).
+template <int NX, int NU>
+Problem<NX, NU> with_terminal_row(Problem<NX, NU> p, unsigned seed, double gap) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Matrix<double, NX, 1> g;
+  for (int a = 0; a < NX; ++a) g(a) = normal(gen);
+  // Backwards: c_j = B_j' Phi' g with Phi = A_{N-1} ... A_{j+1}; g'x_N = g'Phi x0 + sum g'Phi d_j + sum c_j'u_j.
+  Eigen::Matrix<double, NX, 1> w = g;  // Phi' g
+  double m = 0.0;
+  for (int i = p.horizon() - 1; i >= 0; --i) {
+    const auto& st = p.stages[static_cast<std::size_t>(i)];
+    const Eigen::Matrix<double, NU, 1> cu = st.B.transpose() * w;
+    m += w.dot(st.d);
+    for (int a = 0; a < NU; ++a) m += std::min(cu(a) * st.lb(a), cu(a) * st.ub(a));
+    w = st.A.transpose() * w;
+  }
+  m += w.dot(p.x0);
+  p.terminal.G = RowBlock<NX>(1, NX);
+  p.terminal.G.row(0) = g.transpose();
+  p.terminal.h = Eigen::VectorXd::Constant(1, gap - m);
+  return p;
+}
+
 // Relative violation of each KKT condition of the QP at a returned point.
 struct KktError {
   double stationarity = 0.0;
