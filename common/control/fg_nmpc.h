@@ -1,6 +1,11 @@
 #pragma once
 // Algorithm 1: the combined FG & NMPC laws, line for line, and the ungoverned NMPC baseline (v = r).
 // The NMPC is reached only through an NmpcClient (a deadline, or a reason why not).
+// Beyond the paper, an optional degraded mode (off unless enabled): after a number of consecutive
+// solver failures, and once the PSC prediction from x(k) under v(k−1) is safe (Δ(x(k), v(k−1)) >= 0),
+// v moves as in ERG+PSC (erg_psc.h) instead of being frozen, the command is the PSC (29), and the
+// backup ξ becomes the PSC rollout; each step still asks the NMPC (warm-started from that rollout),
+// whose first solution passing line 23 hands control back.
 #include "common/control/controller.h"
 #include "common/control/governor/admissibility.h"
 #include "common/control/governor/dynamic_safety_margin.h"
@@ -42,8 +47,12 @@ class FgNmpc final : public Controller<Model> {
       : law_(&law), map_(&map), tuning_(tuning), schedule_(tuning), dsm_(law, map, tuning), field_(tuning),
         admissible_(law.model(), map, tuning), client_(&client), horizon_(horizon), budget_(budget) {}
 
+  // Degraded mode after `failures` consecutive solver failures (0: never, the paper's Algorithm 1).
+  void enable_degraded_mode(int failures) { degraded_after_ = failures; }
+
   void reset(const State& x0) override {
     first_ = true;
+    failures_ = 0;
     const auto& plant = law_->model().continuous();
     v_ = plant.reference_position(plant.reference_of_state(x0));  // line 2
     kappa_ = schedule_.initial;
@@ -73,6 +82,9 @@ class FgNmpc final : public Controller<Model> {
         record.reason = "initial NMPC solve failed: " + reply.reason;
       }
       kappa_ = schedule_.initial;  // line 8
+      failures_ = reply.solved ? 0 : 1;
+    } else if (degraded(x, record)) {
+      u = degraded_step(k, x, r, &solver_seconds, record);
     } else {
       const Reference v_previous = to_reference(v_);
       record.dsm = dsm_.evaluate(trajectory_.states.back(), v_previous);       // line 10: Δ(ξ(N|k), v(k−1))
@@ -102,9 +114,11 @@ class FgNmpc final : public Controller<Model> {
             record.decision = Decision::kDynamicCheckFailed;
             record.reason = "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0";
           }
+          failures_ = 0;
         } else {
           record.decision = Decision::kSolverFailed;
           record.reason = reply.reason;
+          ++failures_;
         }
         if (!applied) kappa_ = schedule_.shrink(kappa_);  // line 35
       } else {
@@ -128,6 +142,72 @@ class FgNmpc final : public Controller<Model> {
 
  private:
   Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
+
+  // Whether this step runs in the degraded mode: enough consecutive failures, and the PSC from x(k)
+  // under v(k−1) proven safe (record.dsm = Δ(x(k), v(k−1)) >= 0); until then the POSS backup flies.
+  bool degraded(const State& x, StepRecord& record) {
+    if (degraded_after_ <= 0 || failures_ < degraded_after_) return false;
+    record.dsm = dsm_.evaluate(x, to_reference(v_));
+    return record.dsm.value >= 0.0;
+  }
+
+  // One step of the degraded mode, record.dsm = Δ(x(k), v(k−1)) >= 0 already: lines 11-18 with the
+  // DSM from x(k) (ERG+PSC); the NMPC is asked for the guess, warm-started from the PSC rollout
+  // (line 4's warm start), and applied if it solves and passes line 23; else v moves by ERG+PSC's
+  // line 23 with N = 0 and the PSC (29) is the command.
+  Input degraded_step(int k, const State& x, const Eigen::Vector3d& r, double* solver_seconds, StepRecord& record) {
+    const double dsm_plus = record.dsm.value;
+    const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();  // line 11
+    const ReferenceGuess guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,  // lines 12-18
+                                                 [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+    record.static_iterations = guess.iterations;
+    const Eigen::Vector3d v_next = guess.admissible ? guess.v : v_;
+    const Reference v = to_reference(v_next);
+    const auto reply = solve(k, x, v, psc_rollout(*law_, x, v, horizon_), solver_seconds, record);
+    if (reply.solved) {
+      Trajectory<Model> candidate = poss(reply.solution, *law_, v);  // lines 21-22
+      record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);  // line 23
+      record.candidate_evaluated = true;
+      if (record.dsm_candidate.value >= 0.0) {  // lines 24-29: the NMPC is back
+        v_ = v_next;
+        kappa_ = schedule_.grow(guess.kappa);
+        trajectory_ = std::move(candidate);
+        failures_ = 0;
+        record.decision = Decision::kApplied;
+        record.source = CommandSource::kNmpc;
+        record.reason = "NMPC back after degraded mode";
+        return reply.solution.inputs.front();
+      }
+    }
+    const std::string why = reply.solved ? "candidate DSM < 0" : reply.reason;
+    if (!guess.admissible) {  // lines 36-40
+      kappa_ = guess.kappa;
+      record.decision = Decision::kStaticInadmissible;
+      record.reason = "degraded: no v in V_delta after l_bar tries; " + why;
+    } else if ((guess.v - v_).norm() == 0.0) {
+      kappa_ = guess.kappa;
+      record.decision = Decision::kHeld;
+      record.reason = "degraded: v held; " + why;
+    } else {
+      const DsmParts erg = dsm_.evaluate(x, v);  // line 23 with N = 0 (ERG+PSC)
+      if (!record.candidate_evaluated) record.dsm_candidate = erg;
+      record.candidate_evaluated = true;
+      if (erg.value >= 0.0) {
+        v_ = guess.v;
+        kappa_ = schedule_.grow(guess.kappa);  // line 29
+        record.decision = Decision::kApplied;
+        record.reason = "degraded: ERG+PSC; " + why;
+      } else {
+        kappa_ = schedule_.shrink(guess.kappa);  // line 35
+        record.decision = Decision::kDynamicCheckFailed;
+        record.reason = "degraded: candidate DSM < 0; " + why;
+      }
+    }
+    record.source = CommandSource::kPsc;
+    const Reference v_applied = to_reference(v_);
+    trajectory_ = psc_rollout(*law_, x, v_applied, horizon_);  // the backup the NMPC's return starts from
+    return (*law_)(x, v_applied);  // (29), saturated
+  }
 
   // Lines 32 / 38: u = μ(0|k) + K(ξ(0|k) − x(k)), saturated to the input bounds.
   Input fallback_input(const State& x) const {
@@ -164,6 +244,8 @@ class FgNmpc final : public Controller<Model> {
   Eigen::Vector3d v_ = Eigen::Vector3d::Zero();
   double kappa_ = 1.0;
   bool first_ = true;
+  int degraded_after_ = 0;  // 0: no degraded mode
+  int failures_ = 0;        // consecutive solver failures
   Trajectory<Model> trajectory_;  // ξ(·|k), μ(·|k): the POSS backup
 };
 

@@ -3,3 +3,5 @@ target_link_libraries(fgctl PRIVATE fg_service_common fg_topic_record fg_record 
 fg_strict(fgctl)
 # The services are what `fgctl run` starts: build them with it.
 add_dependencies(fgctl fg_plant_sim fg_perception fg_governor fg_nmpc)
+# fgctl run --fault: the fault injector (fault_plan.h).
+target_sources(fgctl PRIVATE fault_plan.cc)

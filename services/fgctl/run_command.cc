@@ -5,10 +5,12 @@
 #include "common/dds/participant.h"
 #include "common/record/topic_record.h"
 #include "services/common/run_assembly.h"
+#include "services/fgctl/fault_plan.h"
 #include "services/fgctl/process.h"
 #include "services/fgctl/run_outputs_writer.h"
 #include "services/fgctl/topic_tap.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <optional>
@@ -78,6 +80,28 @@ struct ServicePlan {
   std::vector<std::string> extra;
 };
 
+// The values of every `--fault SPEC` (the option may be repeated), taken out of argv.
+std::vector<std::string> take_fault_options(int argc, char** argv, int first, std::vector<char*>* rest) {
+  std::vector<std::string> faults;
+  rest->assign(argv, argv + std::min(first, argc));
+  for (int i = first; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--fault" && i + 1 < argc) faults.push_back(argv[++i]);
+    else if (a.rfind("--fault=", 0) == 0) faults.push_back(a.substr(8));
+    else if (a == "--fault") throw cli::UsageError("--fault: missing its value (see --help)");
+    else rest->push_back(argv[i]);
+  }
+  rest->push_back(nullptr);
+  return faults;
+}
+
+// Appends `--NAME value` to `extra` when the option was given.
+void forward(const cli::Args& args, const std::string& name, std::vector<std::string>* extra) {
+  if (!args.has(name)) return;
+  extra->push_back("--" + name);
+  extra->push_back(args.get(name));
+}
+
 }  // namespace
 
 int run_command(int argc, char** argv, int first) {
@@ -105,8 +129,19 @@ int run_command(int argc, char** argv, int first) {
                   {"no-figures", "", "do not draw the report's figures", ""},
                   {"json", "", "print summary.json to stdout instead of the table", ""},
                   {"quiet", "", "no progress on stderr", ""},
-                  {"log-level", "LEVEL", "the services' log level", "info"}});
-  if (!args.parse(argc, argv, first)) return cli::kOk;
+                  {"log-level", "LEVEL", "the services' log level", "info"},
+                  {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
+                  {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
+                  {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
+                  {"fault", "SPEC", "inject KIND:SERVICE@T[+D], KIND kill | freeze | restart, T simulated s (repeatable)", ""},
+                  {"inject-latency-ms", "A[-B]", "fault injection in the first nmpc: answers A (A..B) ms late", ""},
+                  {"inject-drop", "P", "fault injection in the first nmpc: drop answers with probability P", ""},
+                  {"inject-corrupt", "P:KIND", "fault injection in the first nmpc: corrupt answers (nan | seq | collide)", ""},
+                  {"inject-seed", "N", "seed of the nmpc's injected faults", ""},
+                  {"late-map", "S", "fault injection in perception: every map version S s late", ""}});
+  std::vector<char*> rest;
+  const std::vector<std::string> fault_texts = take_fault_options(argc, argv, first, &rest);
+  if (!args.parse(static_cast<int>(rest.size()) - 1, rest.data(), first)) return cli::kOk;
   if (!args.has("scenario")) throw cli::UsageError("fgctl run: --scenario FILE is required (see --help)");
   RunDescription d;
   d.controller = args.get("controller");
@@ -151,7 +186,17 @@ int run_command(int argc, char** argv, int first) {
     plan[1].extra.push_back("--sensing-radius");
     plan[1].extra.push_back(args.get("sensing-radius"));
   }
-  if (d.controller == "erg-psc") plan.pop_back();  // no NMPC in ERG + PSC
+  forward(args, "command-timeout-ms", &plan[0].extra);
+  forward(args, "late-map", &plan[1].extra);
+  forward(args, "degraded-mode", &plan[2].extra);
+  for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-seed"}) forward(args, name, &plan[3].extra);
+  const int replicas = args.get_int("nmpc-replicas");
+  if (replicas < 1 || replicas > 8) throw cli::UsageError("fgctl run: --nmpc-replicas must be in 1..8");
+  for (int i = 2; i <= replicas; ++i) plan.push_back({"nmpc" + std::to_string(i), "fg_nmpc", plan[3].vendor, {}});
+  if (d.controller == "erg-psc") plan.erase(plan.begin() + 3, plan.end());  // no NMPC in ERG + PSC
+  std::vector<std::string> service_names;
+  for (const auto& s : plan) service_names.push_back(s.name);
+  const std::vector<FaultSpec> faults = parse_fault_specs(fault_texts, service_names);
   // fgctl's own participant: the recorder and the mission.
   dds::ParticipantConfig pc;
   pc.domain_id = domain;
@@ -207,7 +252,9 @@ int run_command(int argc, char** argv, int first) {
   install_interrupt_handlers();
   const std::string bin = executable_dir();
   std::vector<std::unique_ptr<ChildProcess>> children;
-  for (const auto& s : plan) {
+  std::vector<int> starts(plan.size(), 0);
+  auto start = [&](std::size_t i) {
+    const ServicePlan& s = plan[i];
     std::vector<std::string> argv_child = {bin + "/" + s.binary, "--scenario", scenario.path, "--domain",
                                            std::to_string(domain), "--dds-vendor", dds::vendor_name(s.vendor),
                                            "--log-level", args.get("log-level")};
@@ -216,8 +263,23 @@ int run_command(int argc, char** argv, int first) {
       argv_child.push_back(args.get("dds-config"));
     }
     argv_child.insert(argv_child.end(), s.extra.begin(), s.extra.end());
-    children.push_back(std::make_unique<ChildProcess>(s.name, argv_child, out_dir + "/logs/" + s.name + ".log"));
-  }
+    const std::string log = out_dir + "/logs/" + s.name + (starts[i] > 0 ? "." + std::to_string(starts[i]) : "") + ".log";
+    ++starts[i];
+    return std::make_unique<ChildProcess>(s.name, argv_child, log);
+  };
+  for (std::size_t i = 0; i < plan.size(); ++i) children.push_back(start(i));
+  auto index_of = [&](const std::string& service) {
+    return static_cast<std::size_t>(std::find(service_names.begin(), service_names.end(), service) - service_names.begin());
+  };
+  FaultInjector injector(
+      faults,
+      {[&](const std::string& service, int signal_number) { children[index_of(service)]->signal(signal_number); },
+       [&](const std::string& service) {
+         const std::size_t i = index_of(service);
+         children[i]->stop(0ms);
+         children[i] = start(i);
+       }},
+      quiet);
   if (!quiet)
     std::fprintf(stderr, "run: %s with %s (N = %d), %s, %s; %lld steps; outputs in %s\n", scenario.name.c_str(),
                  d.controller.c_str(), d.horizon, d.mode.c_str(), d.vendor.c_str(), static_cast<long long>(steps),
@@ -231,11 +293,12 @@ int run_command(int argc, char** argv, int first) {
     tap.wait_and_drain(20ms, sink);
     const std::int64_t k = run.contiguous_steps();
     if (k >= 0) publish_targets_until(static_cast<double>(k) * ts);
+    injector.advance(static_cast<double>(std::max<std::int64_t>(k, 0)) * ts);
     if (k >= steps) stopped_because = "completed";
     else if (g_interrupted) stopped_because = "interrupted";
     else if (std::chrono::duration<double>(Clock::now() - started).count() > timeout_s) stopped_because = "timed out";
     for (auto& child : children)
-      if (stopped_because.empty() && !child->running()) {
+      if (stopped_because.empty() && !child->running() && !injector.is_down(child->name())) {
         if (child->name() == "plant_sim" && child->exit_code() == 0) {
           if (!plant_done_at) plant_done_at = Clock::now();
           else if (Clock::now() - *plant_done_at > 2s) stopped_because = "the plant finished";
@@ -253,7 +316,10 @@ int run_command(int argc, char** argv, int first) {
   // The last step's command and status, then stop everyone.
   const auto settle_until = Clock::now() + (stopped_because == "completed" ? 1000ms : 200ms);
   while (Clock::now() < settle_until && !(run.has_command(steps) && run.has_status(steps))) tap.wait_and_drain(10ms, sink);
-  for (auto& child : children) child->stop();
+  for (auto& child : children) {
+    child->signal(SIGCONT);  // a frozen service could not handle SIGTERM
+    child->stop();
+  }
   tap.drain(sink);
   recorder.close();
   if (!quiet) {

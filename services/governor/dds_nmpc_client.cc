@@ -6,10 +6,6 @@
 namespace fg::services {
 namespace {
 
-// ξ(0) must be x(k) (7b) and ξ(i+1) = f(ξ(i), μ(i)) (7c) to round-off of the solver's tolerance.
-constexpr double kInitialStateTolerance = 1e-9;
-constexpr double kDynamicsTolerance = 1e-6;
-
 Reply not_solved(control::nmpc::SqpStatus status, std::string reason) {
   Reply r;
   r.solved = false;
@@ -18,25 +14,66 @@ Reply not_solved(control::nmpc::SqpStatus status, std::string reason) {
   return r;
 }
 
+double relative_scale(double value) { return std::max(1.0, std::abs(value)); }
+
 }  // namespace
 
 DdsNmpcClient::DdsNmpcClient(const Model& model, dds::Writer<dds::NmpcRequest>& requests,
                              dds::Reader<dds::NmpcSolution>& solutions, std::string vehicle_id,
-                             std::function<std::uint64_t()> map_version)
-    : model_(&model), requests_(&requests), solutions_(&solutions), vehicle_id_(std::move(vehicle_id)),
-      map_version_(std::move(map_version)) {}
+                             const geometry::ObstacleMap& map, std::function<std::uint64_t()> map_version,
+                             SolutionTolerances tolerances)
+    : model_(&model), requests_(&requests), solutions_(&solutions), vehicle_id_(std::move(vehicle_id)), map_(&map),
+      map_version_(std::move(map_version)), tolerances_(tolerances) {}
 
-std::string DdsNmpcClient::check(const Request& request, const Trajectory& solution) const {
+std::string DdsNmpcClient::check(const Request& request, std::uint64_t map_version, const dds::NmpcSolution& answer,
+                                 const Trajectory& solution) const {
+  // The NMPC solves with the map version it was asked for (it keeps recent versions): any other
+  // version is one whose constraints the governor did not ask for, or does not know.
+  if (answer.map_version != map_version)
+    return "solved on map v" + std::to_string(answer.map_version) + ", asked for v" + std::to_string(map_version);
   const double scale = std::max(1.0, request.x.lpNorm<Eigen::Infinity>());
-  if ((solution.states.front() - request.x).lpNorm<Eigen::Infinity>() > kInitialStateTolerance * scale)
-    return "xi(0) differs from x(k)";
+  if ((solution.states.front() - request.x).lpNorm<Eigen::Infinity>() > tolerances_.initial_state * scale)
+    return "xi(0) differs from x(k)";  // (7b)
+  const auto& plant = model_->continuous();
+  const Model::Input lower = plant.input_lower(), upper = plant.input_upper();
+  for (std::size_t i = 0; i < solution.inputs.size(); ++i)
+    for (int j = 0; j < Model::kInputs; ++j) {
+      const double u = solution.inputs[i](j);
+      if (u < lower(j) - tolerances_.input_bounds * relative_scale(lower(j)) ||
+          u > upper(j) + tolerances_.input_bounds * relative_scale(upper(j)))
+        return "mu outside the input bounds at node " + std::to_string(i);  // (7d), U
+    }
+  for (std::size_t i = 0; i < solution.states.size(); ++i) {
+    const Model::State& xi = solution.states[i];
+    for (const auto& b : plant.state_bounds())
+      if (xi(b.index) < b.lower - tolerances_.state_bounds * relative_scale(b.lower) ||
+          xi(b.index) > b.upper + tolerances_.state_bounds * relative_scale(b.upper))
+        return "xi outside the " + b.name + " bound at node " + std::to_string(i);  // (7d), X
+    if (map_->size() > 0 && map_->min_distance(plant.position(xi)) < -tolerances_.clearance_m)
+      return "xi inside an obstacle of the governor's map at node " + std::to_string(i);  // (7e)
+  }
   for (std::size_t i = 0; i < solution.inputs.size(); ++i) {
     const Model::State next = model_->step(solution.states[i], solution.inputs[i]);
     const double s = std::max(1.0, next.lpNorm<Eigen::Infinity>());
-    if ((next - solution.states[i + 1]).lpNorm<Eigen::Infinity>() > kDynamicsTolerance * s)
-      return "the trajectory does not satisfy the model at node " + std::to_string(i);
+    if ((next - solution.states[i + 1]).lpNorm<Eigen::Infinity>() > tolerances_.dynamics * s)
+      return "the trajectory does not satisfy the model at node " + std::to_string(i);  // (7c)
   }
   return {};
+}
+
+std::optional<Reply> DdsNmpcClient::accept(const Request& request, std::uint64_t map_version,
+                                           const dds::NmpcSolution& answer, std::string* reason) {
+  Reply reply;
+  try {
+    reply = reply_from(answer, request.warm_start.horizon());
+  } catch (const ConversionError& e) {
+    *reason = e.what();
+    return std::nullopt;
+  }
+  if (!reply.solved) return reply;  // a valid answer: the solver did not solve
+  *reason = check(request, map_version, answer, reply.solution);
+  if (!reason->empty()) return std::nullopt;
+  return reply;
 }
 
 Reply DdsNmpcClient::solve(const Request& request) {
@@ -51,12 +88,27 @@ Reply DdsNmpcClient::solve(const Request& request) {
     ++counters_.solver_not_alive;
     return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (liveliness lost)");
   }
-  requests_->write(to_message(request, vehicle_id_, map_version_(), budget_s));
-  const int horizon = request.warm_start.horizon();
+  const std::uint64_t map_version = map_version_();
+  requests_->write(to_message(request, vehicle_id_, map_version, budget_s));
+  const auto answered = [&](const Reply& reply) {
+    last_answered_seq_ = request.seq;
+    last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - sent).count();
+    last_solver_seconds_ = reply.solve_seconds;
+    return reply;
+  };
+  int answers = 0;                  // to this request, valid or not
+  std::optional<Reply> unsolved;    // a valid answer saying the solver did not solve
+  std::string rejection;            // why the last invalid answer was rejected
+  auto without_solution = [&]() {
+    if (unsolved) return answered(*unsolved);
+    if (!rejection.empty()) return answered(not_solved(control::nmpc::SqpStatus::kNonFiniteInput, "solution rejected: " + rejection));
+    return not_solved(control::nmpc::SqpStatus::kDeadline, "");
+  };
   dds::NmpcSolution answer;
   for (;;) {
     const auto now = Clock::now();
     if (now >= request.deadline) {
+      if (answers > 0) return without_solution();
       ++counters_.timeouts;
       last_wait_seconds_ = std::chrono::duration<double>(now - sent).count();
       return not_solved(control::nmpc::SqpStatus::kDeadline,
@@ -66,34 +118,38 @@ Reply DdsNmpcClient::solve(const Request& request) {
     if (!solutions_->take_within(answer, std::min<Clock::duration>(left, std::chrono::milliseconds(100)))) {
       const dds::ReaderStatus status = solutions_->status();
       if (status.matched_writers > 0 && status.alive_writers == 0) {
+        if (answers > 0) return without_solution();
         ++counters_.solver_not_alive;
         return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (liveliness lost)");
       }
       continue;
     }
-    if (answer.seq != request.seq) {  // an answer to an older (timed-out) request
+    if (last_answered_seq_ && answer.seq == *last_answered_seq_) {  // another replica, later than the first
+      ++counters_.duplicates;
+      continue;
+    }
+    if (answer.seq < request.seq) {  // an answer to an older (timed-out) request
       ++counters_.stale;
       continue;
     }
-    break;
-  }
-  last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - sent).count();
-  last_solver_seconds_ = answer.solve_time_s;
-  Reply reply;
-  try {
-    reply = reply_from(answer, horizon);
-  } catch (const ConversionError& e) {
-    ++counters_.rejected;
-    return not_solved(control::nmpc::SqpStatus::kNonFiniteInput, std::string("solution rejected: ") + e.what());
-  }
-  if (reply.solved) {
-    if (const std::string why = check(request, reply.solution); !why.empty()) {
-      ++counters_.rejected;
-      return not_solved(control::nmpc::SqpStatus::kNonFiniteInput, "solution rejected: " + why);
+    ++answers;
+    std::string reason;
+    if (answer.seq > request.seq) {
+      reason = "it answers request " + std::to_string(answer.seq) + ", not yet made";
+    } else if (auto reply = accept(request, map_version, answer, &reason)) {
+      if (reply->solved) {
+        ++counters_.solved;
+        return answered(*reply);
+      }
+      unsolved = std::move(reply);
     }
-    ++counters_.solved;
+    if (!reason.empty()) {
+      ++counters_.rejected;
+      rejection = reason;
+    }
+    // Every live replica answered and none validly solved: no point waiting for the deadline.
+    if (answers >= std::max(1, solutions_->status().alive_writers)) return without_solution();
   }
-  return reply;
 }
 
 }  // namespace fg::services

@@ -40,6 +40,8 @@ int governor_main(int argc, char** argv) {
   options.push_back({"controller", "NAME", "fg-nmpc | nmpc | erg-psc", "fg-nmpc"});
   options.push_back({"horizon", "N", "NMPC horizon N (default: the scenario's)", ""});
   options.push_back({"nmpc-deadline-ms", "MS", "time granted to the NMPC per step (default: 5000 lockstep)", "5000"});
+  options.push_back({"degraded-mode", "on|off", "fg-nmpc: move v as ERG+PSC while the NMPC does not answer (beyond the paper)", "on"});
+  options.push_back({"degraded-after", "N", "enter the degraded mode after N consecutive solver failures", "2"});
   cli::Args args("fg_governor",
                  "Algorithm 1 (the feasibility governor) as the loop master: on each fg/plant/state it\n"
                  "asks the NMPC service (fg/nmpc/request) by a deadline, checks the answer, and publishes\n"
@@ -52,6 +54,11 @@ int governor_main(int argc, char** argv) {
     throw cli::UsageError("--controller: unknown '" + controller_name + "' (known: fg-nmpc, nmpc, erg-psc)");
   const double deadline_ms = args.get_double("nmpc-deadline-ms");
   if (!(deadline_ms > 0.0)) throw cli::UsageError("--nmpc-deadline-ms: must be > 0");
+  const std::string degraded_mode = args.get("degraded-mode");
+  if (degraded_mode != "on" && degraded_mode != "off")
+    throw cli::UsageError("--degraded-mode: '" + degraded_mode + "' (known: on, off)");
+  const int degraded_after = args.get_int("degraded-after");
+  if (degraded_after < 1) throw cli::UsageError("--degraded-after: must be >= 1");
   ServiceContext c = make_context(args, "governor");
   const int horizon = args.has("horizon") ? args.get_int("horizon") : c.scenario.nmpc.horizon;
   if (horizon < 1 || horizon > dds::bounds::kMaxHorizon)
@@ -72,12 +79,14 @@ int governor_main(int argc, char** argv) {
   geometry::ObstacleMap known_map(c.scenario.vehicle.collision_radius);
   std::optional<std::uint64_t> map_version;
   TargetSchedule schedule;
-  DdsNmpcClient client(stack.model, *requests, *solutions, c.vehicle_id, [&] { return map_version.value_or(0); });
+  DdsNmpcClient client(stack.model, *requests, *solutions, c.vehicle_id, known_map, [&] { return map_version.value_or(0); });
   const auto budget = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(deadline_ms));
   std::unique_ptr<control::Controller<Model>> controller;
-  if (controller_name == "fg-nmpc")
-    controller = std::make_unique<control::FgNmpc<Model>>(stack.law, known_map, c.scenario.governor, client, horizon, budget);
-  else if (controller_name == "nmpc")
+  if (controller_name == "fg-nmpc") {
+    auto fg_nmpc = std::make_unique<control::FgNmpc<Model>>(stack.law, known_map, c.scenario.governor, client, horizon, budget);
+    if (degraded_mode == "on") fg_nmpc->enable_degraded_mode(degraded_after);
+    controller = std::move(fg_nmpc);
+  } else if (controller_name == "nmpc")
     controller = std::make_unique<control::UngovernedNmpc<Model>>(stack.law, client, horizon);
   else
     controller = std::make_unique<control::ErgPsc<Model>>(stack.law, known_map, c.scenario.governor);
@@ -102,8 +111,8 @@ int governor_main(int argc, char** argv) {
     }
   };
 
-  FG_LOG_INFO("%s, N = %d, NMPC deadline %.1f ms; waiting for the obstacle map and a target", controller_name.c_str(),
-              horizon, deadline_ms);
+  FG_LOG_INFO("%s, N = %d, NMPC deadline %.1f ms, degraded mode %s; waiting for the obstacle map and a target",
+              controller_name.c_str(), horizon, deadline_ms, degraded_mode.c_str());
   std::optional<std::int64_t> last_seq;
   dds::ControlCommand last_command;
   // Before the first step: the map and a target are needed; the NMPC service is waited for a while
@@ -167,11 +176,12 @@ int governor_main(int argc, char** argv) {
                    record.reason.c_str());
   }
   const auto& n = client.counters();
-  FG_LOG_INFO("stopped after step %lld; NMPC requests %llu, solved %llu, timeouts %llu, stale %llu, rejected %llu, "
-              "not alive %llu; states rejected %llu",
+  FG_LOG_INFO("stopped after step %lld; NMPC requests %llu, solved %llu, timeouts %llu, stale %llu, duplicate %llu, "
+              "rejected %llu, not alive %llu; states rejected %llu",
               static_cast<long long>(last_seq.value_or(-1)), static_cast<unsigned long long>(n.requests),
               static_cast<unsigned long long>(n.solved), static_cast<unsigned long long>(n.timeouts),
-              static_cast<unsigned long long>(n.stale), static_cast<unsigned long long>(n.rejected),
+              static_cast<unsigned long long>(n.stale), static_cast<unsigned long long>(n.duplicates),
+              static_cast<unsigned long long>(n.rejected),
               static_cast<unsigned long long>(n.solver_not_alive),
               static_cast<unsigned long long>(states->status().rejected));
   return cli::kOk;

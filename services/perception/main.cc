@@ -1,12 +1,15 @@
 // fg_perception: the ground-truth world of the scenario. Publishes the known obstacle map
 // (fg/perception/obstacles, latched, versioned): every obstacle, or with a sensing radius only those
 // the vehicle has come within range of (the "a priori unknown environment"). For every plant state
-// it publishes the true clearance on the ground truth (fg/safety/clearance).
+// it publishes the true clearance on the ground truth (fg/safety/clearance). Map versions start from
+// the monotonic clock, so that a restarted perception's maps are newer than its predecessor's.
+// --late-map S (fault injection, off by default) publishes every map version S seconds late.
 #include "services/common/control_stack.h"
 #include "services/common/convert.h"
 #include "services/common/runtime.h"
 
 #include <chrono>
+#include <deque>
 #include <vector>
 
 namespace fg::services {
@@ -17,6 +20,7 @@ using namespace std::chrono_literals;
 int perception_main(int argc, char** argv) {
   auto options = standard_options();
   options.push_back({"sensing-radius", "M", "obstacles enter the map within this distance (0: all, the paper)", ""});
+  options.push_back({"late-map", "S", "fault injection: publish each map version S seconds late", "0"});
   cli::Args args("fg_perception",
                  "Perception: publishes the known obstacle map (latched, versioned) and the true clearance\n"
                  "of every plant state on the ground-truth world (FCL distances).",
@@ -26,6 +30,10 @@ int perception_main(int argc, char** argv) {
   const auto& s = c.scenario;
   const double sensing_radius = args.has("sensing-radius") ? args.get_double("sensing-radius") : s.sensing_radius;
   if (!(sensing_radius >= 0.0)) throw cli::UsageError("--sensing-radius: must be >= 0");
+  const double late_s = args.get_double("late-map");
+  if (!(late_s >= 0.0) || late_s > 3600.0) throw cli::UsageError("--late-map: must be in [0, 3600] s");
+  if (late_s > 0.0) FG_LOG_WARN("fault injection on: every map version %.2f s late", late_s);
+  const auto lateness = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(late_s));
   const geometry::ObstacleMap truth = s.make_map();
   const model::PlanarQuadrotor plant(s.vehicle);
 
@@ -37,7 +45,19 @@ int perception_main(int argc, char** argv) {
   // The known map keeps the ground truth's order, so that distances, and so the controllers'
   // arithmetic, match a run that knew everything from the start.
   std::vector<bool> known(static_cast<std::size_t>(truth.size()), sensing_radius == 0.0);
-  std::uint64_t version = 0;
+  std::uint64_t version = static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
+  struct Pending {
+    std::chrono::steady_clock::time_point due;
+    dds::ObstacleMap map;
+  };
+  std::deque<Pending> pending;  // map versions not yet published (--late-map)
+  auto publish_due = [&] {
+    while (!pending.empty() && pending.front().due <= std::chrono::steady_clock::now()) {
+      maps->write(pending.front().map);
+      pending.pop_front();
+    }
+  };
   auto publish_map = [&] {
     geometry::ObstacleMap map(truth.vehicle_radius());
     std::vector<std::uint32_t> ids;
@@ -46,7 +66,8 @@ int perception_main(int argc, char** argv) {
         map.add(truth.spec(i));
         ids.push_back(static_cast<std::uint32_t>(i));
       }
-    maps->write(to_message(map, ids, c.vehicle_id, ++version));
+    pending.push_back({std::chrono::steady_clock::now() + lateness, to_message(map, ids, c.vehicle_id, ++version)});
+    publish_due();
     FG_LOG_INFO("map v%llu: %d of %d obstacles", static_cast<unsigned long long>(version), map.size(), truth.size());
   };
   auto sense = [&](const Model::State& x) {
@@ -61,8 +82,9 @@ int perception_main(int argc, char** argv) {
   publish_map();
   const auto lower = plant.input_lower(), upper = plant.input_upper();
   while (!stop_requested()) {
+    publish_due();
     dds::PlantState state;
-    if (!states->take_within(state, 100ms)) continue;
+    if (!states->take_within(state, pending.empty() ? 100ms : 10ms)) continue;
     Model::State x;
     Model::Input u;
     try {

@@ -1,13 +1,17 @@
 // fg_plant_sim: the plant (26) integrated with RK4 substeps; publishes fg/plant/state, applies
 // fg/control/command. Lockstep: state k, then wait for the command answering k, then step. Real
-// time: a step every Ts of the wall clock under the zero-order hold of the latest command.
+// time: a step every Ts of the wall clock under the zero-order hold of the latest command; with no
+// command for --command-timeout-ms (the governor died), the failsafe: the PSC (29) hover at the
+// position where it began, u = ū + K(x̄ − x), until commands come again.
 #include "common/control/simulation.h"
+#include "common/control/terminal_law.h"
 #include "services/common/control_stack.h"
 #include "services/common/convert.h"
 #include "services/common/runtime.h"
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -23,7 +27,7 @@ enum class Failsafe { kHover, kHold };
 struct PlantOptions {
   Mode mode = Mode::kLockstep;
   int steps = 0;
-  std::chrono::milliseconds command_timeout{2000};
+  std::chrono::milliseconds command_timeout{2000};  // lockstep; real time: 200 ms
   std::chrono::milliseconds start_timeout{60000};
   Failsafe failsafe = Failsafe::kHover;
   double process_noise = 0.0;  // standard deviation added to the velocities per step [m/s, rad/s]
@@ -35,7 +39,8 @@ int plant_main(int argc, char** argv) {
   auto options = standard_options();
   options.push_back({"mode", "MODE", "lockstep | realtime", "lockstep"});
   options.push_back({"steps", "K", "last step k (default: the scenario's duration / Ts)", ""});
-  options.push_back({"command-timeout-ms", "MS", "lockstep: wait this long for a command, then the failsafe", "2000"});
+  options.push_back({"command-timeout-ms", "MS",
+                     "no command for this long: the failsafe (default 2000 lockstep, 200 real time)", ""});
   options.push_back({"start-timeout-ms", "MS", "lockstep: wait this long for the first command", "60000"});
   options.push_back({"failsafe", "NAME", "hover (u = m g, 0) | hold (the last command)", "hover"});
   options.push_back({"process-noise", "STD", "noise on the velocities per step (default off)", "0"});
@@ -56,7 +61,8 @@ int plant_main(int argc, char** argv) {
   if (failsafe == "hover") o.failsafe = Failsafe::kHover;
   else if (failsafe == "hold") o.failsafe = Failsafe::kHold;
   else throw cli::UsageError("--failsafe: unknown '" + failsafe + "' (known: hover, hold)");
-  o.command_timeout = std::chrono::milliseconds(args.get_int("command-timeout-ms"));
+  o.command_timeout = std::chrono::milliseconds(args.has("command-timeout-ms") ? args.get_int("command-timeout-ms")
+                                                : o.mode == Mode::kLockstep ? 2000 : 200);
   o.start_timeout = std::chrono::milliseconds(args.get_int("start-timeout-ms"));
   if (o.command_timeout <= 0ms || o.start_timeout <= 0ms) throw cli::UsageError("timeouts must be > 0");
   o.process_noise = args.get_double("process-noise");
@@ -75,6 +81,10 @@ int plant_main(int argc, char** argv) {
   const model::PlanarQuadrotor plant(truth_parameters);
   const Model fine(plant, ts / s.plant_substeps, 1);
   const Model::Input hover = plant.equilibrium_input(plant.reference_of_state(s.initial_state));
+  // The real-time failsafe's PSC: the controller's nominal model and gain K (not the true plant's).
+  const model::PlanarQuadrotor nominal_plant(s.vehicle);
+  const Model nominal(nominal_plant, ts, s.model_substeps);
+  const control::TerminalLaw<Model> psc(nominal, s.cost, nominal_plant.reference_of_state(s.initial_state));
   std::mt19937 noise_source(o.seed);
   std::normal_distribution<double> noise(0.0, o.process_noise > 0.0 ? o.process_noise : 1.0);
 
@@ -85,7 +95,8 @@ int plant_main(int argc, char** argv) {
   Model::State x = s.initial_state;
   Model::Input applied = hover;
   Model::Input held = hover;
-  std::uint64_t failsafes = 0;
+  std::uint64_t failsafes = 0;  // steps under the failsafe
+  std::uint64_t late = 0;       // real time: steps without a command in time, the last one held
   auto publish = [&](int k) {
     dds::PlantState m;
     m.vehicle_id = c.vehicle_id;
@@ -152,19 +163,36 @@ int plant_main(int argc, char** argv) {
   } else {
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
     auto tick = Clock::now();
+    auto last_command_at = tick;
+    std::optional<Model::Reference> hover_at;  // x̄ of the failsafe, while it is on
     for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
       publish(k);
       if (k == o.steps) break;
       tick += period;
       Model::Input u;
-      if (command_for(k, tick, &u)) held = u;  // else the last command holds
-      else ++failsafes;
+      if (command_for(k, tick, &u)) {
+        held = u;
+        last_command_at = Clock::now();
+        if (hover_at) FG_LOG_WARN("step %d: commands again; failsafe off", k);
+        hover_at.reset();
+      } else if (Clock::now() - last_command_at >= o.command_timeout) {
+        if (!hover_at) {
+          hover_at = plant.reference_of_state(x);
+          FG_LOG_WARN("failsafe: no command for %lld ms at step %d; PSC hover at [%.3f, %.3f]",
+                      static_cast<long long>(o.command_timeout.count()), k, (*hover_at)(0), (*hover_at)(1));
+        }
+        held = psc(x, *hover_at);  // (29): ū + K(x̄ − x), saturated
+        ++failsafes;
+      } else {
+        ++late;  // the last command holds
+      }
       std::this_thread::sleep_until(tick);
       step_plant(held);
     }
   }
-  FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time; %llu commands rejected at the boundary",
-              o.steps * ts, static_cast<unsigned long long>(failsafes),
+  FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "
+              "rejected at the boundary",
+              o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),
               static_cast<unsigned long long>(commands->status().rejected));
   return cli::kOk;
 }

@@ -1,0 +1,51 @@
+#pragma once
+// Faults the NMPC service injects into its own answers, for the fault suite: only when asked for by
+// its --inject-* flags (off by default), never from a DDS topic. Added latency (fixed or uniform in
+// [A, B] ms), dropped answers, and corrupted answers: a NaN in ξ, a wrong seq, or a trajectory that
+// runs into the nearest obstacle (dynamically consistent, so only the constraint check catches it).
+#include "common/dds/messages.h"
+#include "common/geometry/obstacle_map.h"
+#include "services/common/control_stack.h"
+
+#include <chrono>
+#include <random>
+#include <string>
+
+namespace fg::services {
+
+enum class Corruption { kNan, kSeq, kCollide };
+
+struct AnswerFaultSettings {
+  double latency_min_ms = 0.0;
+  double latency_max_ms = 0.0;
+  double drop_probability = 0.0;
+  double corrupt_probability = 0.0;
+  Corruption corruption = Corruption::kNan;
+  unsigned seed = 1;
+
+  bool any() const { return latency_max_ms > 0.0 || drop_probability > 0.0 || corrupt_probability > 0.0; }
+  std::string describe() const;
+};
+
+// Parsers of the flag values; throw cli::UsageError naming the flag.
+void parse_latency(const std::string& text, AnswerFaultSettings* s);          // "A" or "A-B"
+void parse_drop(const std::string& text, AnswerFaultSettings* s);             // "P"
+void parse_corruption(const std::string& text, AnswerFaultSettings* s);       // "P:nan|seq|collide"
+
+class AnswerFaults {
+ public:
+  explicit AnswerFaults(const AnswerFaultSettings& settings) : s_(settings), random_(settings.seed) {}
+  bool enabled() const { return s_.any(); }
+  std::chrono::microseconds latency();  // to wait before answering
+  bool drop();
+  // Corrupts `answer` (a solved one) with the configured probability; says how, or empty.
+  std::string corrupt(dds::NmpcSolution* answer, const Model& model, const control::TerminalLaw<Model>& law,
+                      const geometry::ObstacleMap& map);
+
+ private:
+  double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(random_); }
+  AnswerFaultSettings s_;
+  std::mt19937_64 random_;
+};
+
+}  // namespace fg::services

@@ -1,0 +1,393 @@
+// The fault suite: `fgctl run` of the Fig. 3 world with faults injected at random (seeded) times —
+// kills, freezes and restarts of services, a slow, lossy or lying NMPC, a late map — and the
+// numbers that say the loop stayed alive and safe: constraint violations, steps without a command,
+// the largest command gap in real time, fallback steps, and whether the final r* was reached after
+// the faults cleared. Every trial runs in its own private network namespace (netns_run.sh), on a
+// domain of 180..232; the table goes to stdout and to $FG_FAULT_TABLE (default
+// <build>/tests/faults/fault_table.md), from where tests/faults/update_docs.sh copies it into docs/FAULTS.md.
+#include "common/record/topic_record.h"
+#include "idl/run_summary.pb.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+constexpr double kTs = 0.05;             // the scenario's sample time
+constexpr double kReachTolerance = 0.05; // m, as the summary's
+constexpr int kFirstDomain = 180, kDomains = 53;
+
+std::string shell_output(const std::string& command, int* exit_code) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return "popen failed";
+  char buffer[4096];
+  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
+  const int status = pclose(pipe);
+  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return out;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/" + name + ".textproto"; }
+
+struct Trial {
+  int id = 0;
+  std::string mode;           // lockstep | realtime
+  std::string scenario_path;
+  std::string flags;          // faults and the rest
+  std::vector<std::string> kinds;
+  unsigned seed = 0;
+};
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;
+  bool completed = false;
+  long violations = -1;
+  long steps = 0;
+  long steps_without_command = 0;
+  double max_command_gap_s = 0.0;  // real time: between successive commands' receive times
+  long fallback_steps = 0;         // POSS backup (Algorithm 1, lines 30-40)
+  long degraded_steps = 0;         // the degraded mode's ERG+PSC
+  long nmpc_steps = 0;
+  bool reached_final = false;
+  double final_error_m = 0.0;
+};
+
+Outcome run_trial(const Trial& t, const std::string& dir) {
+  Outcome o;
+  const int domain = kFirstDomain + t.id % kDomains;
+  const std::string command = std::string(FG_NETNS_RUN) + " " + FG_FGCTL + " run --quiet --no-figures --json --mode " +
+                              t.mode + " --domain " + std::to_string(domain) + " --scenario " + t.scenario_path +
+                              " --out " + dir + " --timeout-s 240 " + t.flags + " > " + dir + ".stdout";
+  std::filesystem::create_directories(std::filesystem::path(dir).parent_path());
+  o.output = shell_output(command, &o.exit_code);
+  fg::record::RunSummary summary;
+  if (!google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary).ok()) return o;
+  o.violations = summary.safety().violations();
+  o.steps = summary.steps();
+  if (summary.targets_size() > 0) {
+    const auto& last = summary.targets(summary.targets_size() - 1);
+    o.final_error_m = last.final_error_m();
+    o.reached_final = !last.reached_at_s().has_null_value() && last.final_error_m() <= kReachTolerance;
+  }
+  // trajectory.csv: the source of each step's command is column 14.
+  std::ifstream csv(dir + "/trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::string field;
+    for (int c = 0; c <= 14 && std::getline(fields, field, ','); ++c) {}
+    o.fallback_steps += field == "fallback";
+    o.degraded_steps += field == "psc";
+    o.nmpc_steps += field == "nmpc";
+  }
+  // The record: which steps got a command, and when each arrived (the recorder's clock).
+  std::map<long, long long> command_received;
+  long last_state = -1;
+  try {
+    fg::record::RecordReader reader(dir + "/record.fgrec");
+    fg::record::Sample sample;
+    while (reader.next(&sample)) {
+      if (sample.has_control_command() && !command_received.count(sample.control_command().seq()))
+        command_received[sample.control_command().seq()] = sample.receive_time_ns();
+      if (sample.has_plant_state()) last_state = std::max<long>(last_state, sample.plant_state().seq());
+    }
+  } catch (const std::exception&) {
+    return o;
+  }
+  // Steps the plant stepped without the governor's command (its own count: the recorder may miss a sample).
+  const std::string plant_log = read_file(dir + "/logs/plant_sim.log");
+  const std::string marker = " steps without a command in time";
+  const auto at = plant_log.rfind(marker);
+  if (at == std::string::npos) o.steps_without_command = last_state + 1;
+  else o.steps_without_command = std::stol(plant_log.substr(plant_log.rfind(' ', at - 1) + 1));
+  if (t.mode == "realtime")
+    for (auto it = command_received.begin(); std::next(it) != command_received.end(); ++it)
+      o.max_command_gap_s = std::max(o.max_command_gap_s, 1e-9 * static_cast<double>(std::next(it)->second - it->second));
+  o.completed = o.exit_code == 0 || o.exit_code == 4;
+  return o;
+}
+
+// One random trial: one or two faults, each at a random time while the mission flies, cleared
+// before the final target's phase ends.
+Trial random_trial(int id, const std::string& mode, unsigned seed) {
+  std::mt19937 random(seed);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(random); };
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(random); };
+  Trial t;
+  t.id = id;
+  t.mode = mode;
+  t.seed = seed;
+  t.scenario_path = scenario("tests/faults/fault_fig3");
+  // In lockstep the NMPC is given 300 ms per step (a timeout costs wall-clock time, not simulated time).
+  if (mode == "lockstep") t.flags += " --nmpc-deadline-ms 300";
+  const int count = 1 + pick(2);
+  bool nmpc_injection = false;
+  for (int i = 0; i < count; ++i) {
+    const double at = uniform(1.0, 9.0);
+    char spec[128];
+    switch (pick(9)) {
+      case 0:
+        std::snprintf(spec, sizeof spec, " --fault kill:nmpc@%.2f --nmpc-replicas 2", at);
+        t.kinds.push_back("kill nmpc (1 of 2 replicas)");
+        break;
+      case 1:
+        std::snprintf(spec, sizeof spec, " --fault restart:nmpc@%.2f+%.2f", at, uniform(0.2, 2.0));
+        t.kinds.push_back("restart nmpc");
+        break;
+      case 2:
+        std::snprintf(spec, sizeof spec, " --fault freeze:nmpc@%.2f+%.2f", at, uniform(0.2, 1.5));
+        t.kinds.push_back("freeze nmpc");
+        break;
+      case 3:
+        std::snprintf(spec, sizeof spec, " --fault restart:perception@%.2f", at);
+        t.kinds.push_back("restart perception");
+        break;
+      case 4:  // in real time a frozen governor means steps without a command: that is the plant's failsafe, not tested here
+        if (mode == "lockstep") {
+          std::snprintf(spec, sizeof spec, " --fault freeze:governor@%.2f+%.2f", at, uniform(0.05, 0.5));
+          t.kinds.push_back("freeze governor");
+        } else {
+          std::snprintf(spec, sizeof spec, " --fault freeze:perception@%.2f+%.2f", at, uniform(0.2, 1.5));
+          t.kinds.push_back("freeze perception");
+        }
+        break;
+      case 5:
+        if (nmpc_injection) { spec[0] = '\0'; break; }
+        nmpc_injection = true;
+        std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u", pick(10),
+                      mode == "lockstep" ? 400 : 45, seed);
+        t.kinds.push_back("nmpc latency");
+        break;
+      case 6:
+        if (nmpc_injection) { spec[0] = '\0'; break; }
+        nmpc_injection = true;
+        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u", uniform(0.01, 0.1), seed);
+        t.kinds.push_back("nmpc drops");
+        break;
+      case 7: {
+        if (nmpc_injection) { spec[0] = '\0'; break; }
+        nmpc_injection = true;
+        static const char* const kKinds[] = {"nan", "seq", "collide"};
+        const char* kind = kKinds[pick(3)];
+        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u", uniform(0.02, 0.2), kind, seed);
+        t.kinds.push_back(std::string("nmpc corrupt ") + kind);
+        break;
+      }
+      default:
+        std::snprintf(spec, sizeof spec, " --fault kill:nmpc@%.2f", at);
+        t.kinds.push_back("kill nmpc (degraded mode)");
+        break;
+    }
+    t.flags += spec;
+  }
+  return t;
+}
+
+// Runs `trials` in `parallel` workers; each trial's namespace and domain are its own.
+std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string& root, int parallel) {
+  std::vector<Outcome> outcomes(trials.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex print;
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < trials.size();) {
+      outcomes[i] = run_trial(trials[i], root + "/trial" + std::to_string(trials[i].id));
+      std::lock_guard<std::mutex> lock(print);
+      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s fallback %ld degraded %ld "
+                  "final r* %s (%.3f m):%s\n",
+                  trials[i].id, trials[i].mode.c_str(), trials[i].seed, outcomes[i].exit_code, outcomes[i].violations,
+                  outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].fallback_steps,
+                  outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
+                  outcomes[i].final_error_m, trials[i].flags.c_str());
+      std::fflush(stdout);
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int w = 0; w < parallel; ++w) workers.emplace_back(worker);
+  for (auto& w : workers) w.join();
+  return outcomes;
+}
+
+std::string output_root(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("fault_suite_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  return dir.string();
+}
+
+unsigned suite_seed() {
+  if (const char* s = std::getenv("FG_FAULT_SEED")) return static_cast<unsigned>(std::strtoul(s, nullptr, 10));
+  return static_cast<unsigned>(std::random_device{}());
+}
+
+int env_int(const char* name, int fallback) {
+  const char* s = std::getenv(name);
+  return s ? std::atoi(s) : fallback;
+}
+
+TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
+  const unsigned seed = suite_seed();
+  const int lockstep = env_int("FG_FAULT_LOCKSTEP_TRIALS", 50), realtime = env_int("FG_FAULT_REALTIME_TRIALS", 10);
+  std::printf("fault suite: seed %u (FG_FAULT_SEED=%u repeats it), %d lockstep + %d real-time trials\n", seed, seed,
+              lockstep, realtime);
+  std::mt19937 seeds(seed);
+  std::vector<Trial> lockstep_trials, realtime_trials;
+  for (int i = 0; i < lockstep; ++i) lockstep_trials.push_back(random_trial(i, "lockstep", seeds()));
+  for (int i = 0; i < realtime; ++i) realtime_trials.push_back(random_trial(lockstep + i, "realtime", seeds()));
+  const std::string root = output_root("random");
+  // Lockstep trials two at a time (2 cores); real-time ones one at a time, so that the wall clock
+  // measures the system and not a queue for the CPU.
+  std::vector<Outcome> outcomes = run_all(lockstep_trials, root, 2);
+  const std::vector<Outcome> rt = run_all(realtime_trials, root, 1);
+  outcomes.insert(outcomes.end(), rt.begin(), rt.end());
+  std::vector<Trial> trials = lockstep_trials;
+  trials.insert(trials.end(), realtime_trials.begin(), realtime_trials.end());
+
+  std::map<std::string, int> kinds;
+  long violations = 0, without_command = 0, fallback = 0, degraded = 0, reached = 0, failed_runs = 0;
+  double gap = 0.0;
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    for (const auto& k : trials[i].kinds) ++kinds[k];
+    const Outcome& o = outcomes[i];
+    failed_runs += !o.completed;
+    violations += std::max(o.violations, 0L);
+    without_command += o.steps_without_command;
+    fallback += o.fallback_steps;
+    degraded += o.degraded_steps;
+    reached += o.reached_final;
+    gap = std::max(gap, o.max_command_gap_s);
+    EXPECT_TRUE(o.completed) << "trial " << trials[i].id << " (" << trials[i].flags << "): exit " << o.exit_code << "\n"
+                             << o.output;
+    EXPECT_EQ(o.violations, 0) << "trial " << trials[i].id << ": " << trials[i].flags;
+    EXPECT_EQ(o.steps_without_command, 0) << "trial " << trials[i].id << ": " << trials[i].flags;
+    EXPECT_TRUE(o.reached_final) << "trial " << trials[i].id << ": " << trials[i].flags << ", final error "
+                                 << o.final_error_m << " m";
+    if (trials[i].mode == "realtime") {
+      EXPECT_LE(o.max_command_gap_s, 1.5 * kTs) << "trial " << trials[i].id << ": " << trials[i].flags;
+    }
+  }
+  std::ostringstream table;
+  table << "| figure | value |\n|---|---|\n";
+  table << "| suite seed | " << seed << " |\n";
+  table << "| trials (lockstep + real time) | " << trials.size() << " (" << lockstep << " + " << realtime << ") |\n";
+  for (const auto& [kind, n] : kinds) table << "| faults: " << kind << " | " << n << " |\n";
+  table << "| runs that did not complete | " << failed_runs << " |\n";
+  table << "| constraint violations | " << violations << " |\n";
+  table << "| steps without a command | " << without_command << " |\n";
+  table << "| max command gap, real time | " << gap * 1e3 << " ms (Ts = " << kTs * 1e3 << " ms) |\n";
+  table << "| fallback steps (POSS) | " << fallback << " |\n";
+  table << "| degraded-mode steps (ERG+PSC) | " << degraded << " |\n";
+  table << "| trials that reached the final r* within 0.05 m | " << reached << " of " << trials.size() << " |\n";
+  std::printf("\n%s", table.str().c_str());
+  const char* path = std::getenv("FG_FAULT_TABLE");
+  const std::string file = path ? path : std::string(FG_FAULT_TABLE_FILE);
+  std::ofstream(file) << table.str();
+  std::printf("table written to %s\n", file.c_str());
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
+// The NMPC killed at t = 2 s and never restarted: collision-free; with the degraded mode every
+// admissible target is still reached (and the final r*); without it v is held where it was.
+TEST(FaultSuite, NmpcKilledAtTwoSecondsDegradedModeReachesEveryTarget) {
+  const std::string root = output_root("killed_degraded");
+  Trial t;
+  t.mode = "lockstep";
+  t.scenario_path = scenario("deploy/scenarios/paper_fig3_long");
+  t.flags = "--fault kill:nmpc@2";
+  const Outcome o = run_trial(t, root + "/run");
+  ASSERT_TRUE(o.completed) << o.output;
+  EXPECT_EQ(o.violations, 0);
+  EXPECT_EQ(o.steps_without_command, 0);
+  EXPECT_GT(o.degraded_steps, 0);
+  fg::record::RunSummary s;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(root + "/run/summary.json"), &s).ok());
+  for (const auto& target : s.targets()) {
+    EXPECT_FALSE(target.reached_at_s().has_null_value()) << "target [" << target.r(0) << ", " << target.r(1) << "]";
+    EXPECT_LE(target.final_error_m(), kReachTolerance) << "target [" << target.r(0) << ", " << target.r(1) << "]";
+  }
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
+TEST(FaultSuite, NmpcKilledAtTwoSecondsWithoutDegradedModeHoldsASafeV) {
+  const std::string root = output_root("killed_held");
+  Trial t;
+  t.id = 1;
+  t.mode = "lockstep";
+  t.scenario_path = scenario("deploy/scenarios/paper_fig3");
+  t.flags = "--fault kill:nmpc@2 --degraded-mode off --duration 10";
+  const Outcome o = run_trial(t, root + "/run");
+  ASSERT_TRUE(o.completed) << o.output;
+  EXPECT_EQ(o.violations, 0);
+  EXPECT_EQ(o.steps_without_command, 0);
+  EXPECT_EQ(o.degraded_steps, 0);
+  // From the kill on, every step is the POSS fallback with v(k) = v(k−1).
+  std::ifstream csv(root + "/run/trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> v_after_kill;
+  int fallback_after_kill = 0, steps_after_kill = 0;
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string field; f.size() <= 14 && std::getline(fields, field, ',');) f.push_back(field);
+    if (std::stod(f[1]) < 2.5) continue;  // the kill is noticed within a step or two
+    ++steps_after_kill;
+    fallback_after_kill += f[14] == "fallback";
+    v_after_kill.push_back(f[10] + "," + f[11]);
+  }
+  ASSERT_GT(steps_after_kill, 0);
+  EXPECT_EQ(fallback_after_kill, steps_after_kill);
+  EXPECT_EQ(std::count(v_after_kill.begin(), v_after_kill.end(), v_after_kill.front()),
+            static_cast<long>(v_after_kill.size()))
+      << "v moved after the NMPC died";
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
+// Two NMPC replicas, one killed mid-flight: the other answers, no fallback step at all.
+TEST(FaultSuite, RedundantNmpcKilledCostsNoFallbackStep) {
+  const std::string root = output_root("redundant");
+  Trial t;
+  t.id = 2;
+  t.mode = "lockstep";
+  t.scenario_path = scenario("deploy/scenarios/paper_fig3");
+  t.flags = "--nmpc-replicas 2 --fault kill:nmpc@3 --duration 8";
+  const Outcome o = run_trial(t, root + "/run");
+  ASSERT_TRUE(o.completed) << o.output;
+  EXPECT_EQ(o.violations, 0);
+  EXPECT_EQ(o.degraded_steps, 0);
+  // Fallback steps of Algorithm 1's own (a candidate DSM < 0) may be there; none for want of the NMPC.
+  fg::record::RunSummary s;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(root + "/run/summary.json"), &s).ok());
+  for (const auto& [reason, n] : s.fallback_reasons())
+    EXPECT_TRUE(reason.find("NMPC") == std::string::npos && reason.find("solution") == std::string::npos)
+        << n << " fallback steps: " << reason;
+  const std::string log = read_file(root + "/run/logs/governor.log");
+  EXPECT_NE(log.find("duplicate"), std::string::npos) << log;
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
+}  // namespace
