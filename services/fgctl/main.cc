@@ -1,5 +1,6 @@
 // fgctl: the command line of fgnmpc.
 #include "common/cli/args.h"
+#include "services/fgctl/bench_command.h"
 #include "services/fgctl/run_command.h"
 #include "services/fgctl/sim_command.h"
 
@@ -13,6 +14,7 @@ const char* kUsage =
     "commands:\n"
     "  run       fly a scenario with the four services over DDS, record it and report it\n"
     "  sim       run the closed loop in one process and write the run outputs\n"
+    "  bench     reproduce the paper's Table I, Fig. 4 and Fig. 5 in one process\n"
     "  record    join a running system and record every topic\n"
     "  report    rebuild a run's outputs from its record file\n\n"
     "`fgctl <command> --help` describes each command.\n"
@@ -27,6 +29,7 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   try {
     if (command == "sim") return fg::fgctl::sim_command(argc, argv, 2);
+    if (command == "bench") return fg::fgctl::bench_command(argc, argv, 2);
     if (command == "run") return fg::fgctl::run_command(argc, argv, 2);
     if (command == "record") return fg::fgctl::record_command(argc, argv, 2);
     if (command == "report") return fg::fgctl::report_command(argc, argv, 2);

@@ -11,3 +11,8 @@ gtest_discover_tests(fgctl_sim_test PROPERTIES LABELS system DISCOVERY_TIMEOUT 6
 add_test(NAME report_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:fgctl> ${CMAKE_SOURCE_DIR})
 set_tests_properties(report_figures PROPERTIES LABELS system SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# `fgctl bench table1` on a short variant of Fig. 3 (N = 5, 10; 4 s): files, columns, zero violations.
+add_test(NAME bench_table1
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_table1_test.sh $<TARGET_FILE:fgctl> ${CMAKE_SOURCE_DIR})
+set_tests_properties(bench_table1 PROPERTIES LABELS system TIMEOUT 120)

@@ -1,0 +1,49 @@
+#include "services/fgctl/in_process_run.h"
+
+#include "common/control/erg_psc.h"
+#include "common/control/fg_nmpc.h"
+#include "common/record/run_outputs.h"
+
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+namespace fg::fgctl {
+
+bool is_known_controller(const std::string& name) {
+  return name == "fg-nmpc" || name == "nmpc" || name == "erg-psc";
+}
+
+bool uses_nmpc(const std::string& controller) { return controller == "fg-nmpc" || controller == "nmpc"; }
+
+InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::string& controller, int horizon,
+                            const std::function<void(int k, int steps)>& progress) {
+  using services::Model;
+  if (!is_known_controller(controller))
+    throw std::invalid_argument("unknown controller '" + controller + "' (known: fg-nmpc, nmpc, erg-psc)");
+  if (uses_nmpc(controller) && horizon < 1) throw std::invalid_argument("NMPC horizon must be >= 1");
+  const int run_horizon = uses_nmpc(controller) ? horizon : 0;
+
+  const services::ControlStack stack(scenario, run_horizon);
+  const geometry::ObstacleMap truth = scenario.make_map();
+  control::nmpc::InProcessNmpcClient<Model> client(stack.ocp, stack.sqp, truth);
+  std::unique_ptr<control::Controller<Model>> law;
+  if (controller == "erg-psc") law = std::make_unique<control::ErgPsc<Model>>(stack.law, truth, scenario.governor);
+  else if (controller == "fg-nmpc")
+    law = std::make_unique<control::FgNmpc<Model>>(stack.law, truth, scenario.governor, client, run_horizon);
+  else law = std::make_unique<control::UngovernedNmpc<Model>>(stack.law, client, run_horizon);
+
+  std::vector<control::TimedTarget> targets;
+  for (const auto& t : scenario.targets) targets.push_back({t.time, stack.plant.reference_position(t.r)});
+  control::SimulationOptions options;
+  options.sample_time = scenario.governor.sample_time;
+  options.duration = scenario.duration;
+  options.plant_substeps = scenario.plant_substeps;
+  options.progress = progress;
+  InProcessRun run;
+  run.result = control::simulate<Model>(stack.plant, *law, truth, scenario.initial_state, targets, options);
+  run.summary = record::summarize<Model>(scenario, run.result, stack.model, truth, controller, run_horizon, "in-process");
+  return run;
+}
+
+}  // namespace fg::fgctl
