@@ -181,13 +181,13 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
         std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u", pick(10),
-                      mode == "lockstep" ? 400 : 45, seed);
+                      mode == "lockstep" ? 400 : 45, seed % 100000);
         t.kinds.push_back("nmpc latency");
         break;
       case 6:
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
-        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u", uniform(0.01, 0.1), seed);
+        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u", uniform(0.01, 0.1), seed % 100000);
         t.kinds.push_back("nmpc drops");
         break;
       case 7: {
@@ -195,7 +195,7 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         nmpc_injection = true;
         static const char* const kKinds[] = {"nan", "seq", "collide"};
         const char* kind = kKinds[pick(3)];
-        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u", uniform(0.02, 0.2), kind, seed);
+        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u", uniform(0.02, 0.2), kind, seed % 100000);
         t.kinds.push_back(std::string("nmpc corrupt ") + kind);
         break;
       }
