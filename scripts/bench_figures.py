@@ -25,7 +25,7 @@ except ImportError as error:
           file=sys.stderr)
     sys.exit(77)
 
-DPI = 72  # small PNGs: they are committed under docs/figures/
+DPI = 60  # small PNGs: they are committed under docs/figures/
 
 
 def fail(message):

@@ -46,6 +46,9 @@ class Progress {
 // getrusage's ru_maxrss since then (since the start of the process if the reset failed).
 bool reset_peak_rss();
 double peak_rss_mb();
+// CPU time (user + system) of this process so far [s]: over a run, CPU ÷ wall time is the share of a
+// core the run got, which says how much other work on the machine inflated its wall-clock times.
+double process_cpu_seconds();
 
 // "5,10,15" -> {5, 10, 15}: positive integers, no duplicates; throws cli::UsageError naming `option`.
 std::vector<int> parse_horizons(const std::string& text, const std::string& option);

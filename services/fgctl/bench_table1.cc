@@ -6,6 +6,7 @@
 #include "services/fgctl/in_process_run.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -45,6 +46,7 @@ struct Column {
   record::Stats total, controller_ms, governor;  // each statistic the median over the repeats
   long violations = 0;                         // the most in any repeat
   double peak_rss_mb = 0.0;                    // the most in any repeat
+  double cpu_share = 0.0;                      // CPU ÷ wall time of the runs, the median over the repeats
   double slowest_step_t = 0.0;                 // the first repeat's slowest step: when, and its SQP iterations
   int slowest_step_iterations = 0;
   std::optional<PaperColumn> paper;
@@ -89,10 +91,16 @@ Column run_column(const config::LoadedScenario& scenario, const std::string& con
     c.name = "NMPC alone (N = " + std::to_string(horizon) + ")";
   }
   std::vector<record::Stats> total, controller_ms, governor;
+  std::vector<double> cpu_shares;
   for (int repeat = 0; repeat < repeats; ++repeat) {
     const std::string label = c.name + (repeats > 1 ? " #" + std::to_string(repeat + 1) : "");
     *rss_is_per_run = bench::reset_peak_rss() && *rss_is_per_run;
-    const InProcessRun run = run_in_process(scenario, controller, horizon, progress.run((*run_index)++, label));
+    const auto progress_of_run = progress.run((*run_index)++, label);
+    const double cpu_start = bench::process_cpu_seconds();
+    const auto wall_start = std::chrono::steady_clock::now();
+    const InProcessRun run = run_in_process(scenario, controller, horizon, progress_of_run);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    cpu_shares.push_back(wall > 0 ? (bench::process_cpu_seconds() - cpu_start) / wall : 1.0);
     c.peak_rss_mb = std::max(c.peak_rss_mb, bench::peak_rss_mb());
     c.violations = std::max(c.violations, static_cast<long>(run.summary.safety().violations()));
     total.push_back(run.summary.timing_ms().total());
@@ -111,6 +119,7 @@ Column run_column(const config::LoadedScenario& scenario, const std::string& con
       }
     }
   }
+  c.cpu_share = median(cpu_shares);
   c.total = median_stats(total);
   c.controller_ms = median_stats(controller_ms);
   c.governor = median_stats(governor);
@@ -174,6 +183,7 @@ std::vector<Field> csv_fields(const Column& c, double j_ref, double j_ref_target
   for (std::size_t i = 0; i < times.size(); ++i)
     f.push_back({"reach_time_s_" + std::to_string(i + 1), times[i] ? number(*times[i], 2) : "", true});
   f.push_back({rss_per_run ? "peak_rss_mb" : "process_peak_rss_mb", number(c.peak_rss_mb, 1)});
+  f.push_back({"cpu_share_pct", number(100.0 * c.cpu_share, 0)});
   f.push_back({"paper_t_ave_total_ms", paper_value(&PaperColumn::t_ave_total)});
   f.push_back({"paper_t_max_total_ms", paper_value(&PaperColumn::t_max_total)});
   f.push_back({"paper_t_ave_controller_ms", paper_value(&PaperColumn::t_ave_controller)});
@@ -355,6 +365,7 @@ int bench_table1(int argc, char** argv, int first) {
   row("time to reach each target", [](const Column& c) { return bench::format_reach_times(c.summary); });
   row(rss_per_run ? "peak RSS of the run [MB]" : "peak RSS of the process so far [MB]",
       [](const Column& c) { return fixed(c.peak_rss_mb, 1); });
+  row("CPU share of the run [%] (100: a whole core)", [](const Column& c) { return fixed(100.0 * c.cpu_share, 0); });
   const std::string table = md.str();
 
   // The speed goals of issue #8, as ratios.
@@ -394,15 +405,19 @@ int bench_table1(int argc, char** argv, int first) {
                                                         : std::to_string(all_violations) + " substeps in all (see the row).")
         << "\n";
   if (!fg.empty()) {
-    double lo = 1e300, hi = 0.0;
+    double lo = 1e300, hi = 0.0, p50_lo = 1e300, p50_hi = 0.0;
     for (const auto* c : fg) {
       lo = std::min(lo, c->governor.mean());
       hi = std::max(hi, c->governor.mean());
+      p50_lo = std::min(p50_lo, c->governor.p50());
+      p50_hi = std::max(p50_hi, c->governor.p50());
     }
     notes << "- **Governor against N:** T_ave from " << fixed(lo, 3) << " to " << fixed(hi, 3) << " ms (max ÷ min "
           << fixed(hi / lo, 2) << "): " << (hi / lo <= 1.5 ? "flat in N, as in the paper" : "not flat in N, unlike the paper")
           << ". Its work, one DSM over N_FG = " << scenario.governor.prediction_steps
-          << " steps from ξ(N|k), does not depend on N.\n";
+          << " steps from ξ(N|k), does not depend on N; its p50 is " << fixed(p50_lo, 3) << " to " << fixed(p50_hi, 3)
+          << " ms. Where the CPU share row is below 100 %, other work on the machine took the core and inflated the"
+             " wall-clock times (the means and maxima most).\n";
     bool rising = true;
     std::vector<std::string> controller_times;
     for (std::size_t i = 0; i < fg.size(); ++i) {
@@ -436,8 +451,8 @@ int bench_table1(int argc, char** argv, int first) {
                         (erg_largest ? " and ERG & PSC's is the largest" : " and ERG & PSC's is not the largest") +
                         ", unlike the paper. (31) measures x and u against the auxiliary reference v(k), not the"
                         " target: a governor that moves v cautiously keeps x near x̄_v(k) and scores a low J while it"
-                        " makes slow progress, and a longer horizon lets v run ahead (fewer fallbacks hold it), which"
-                        " costs more against v. The paper's layout of the obstacles is not given, so its J cannot be"
+                        " makes slow progress, while a scheme that lets v run ahead of x scores a higher J against v even"
+                        " when it reaches the targets sooner. The paper's layout of the obstacles is not given, so its J cannot be"
                         " matched either; the rows against the target r(k) and the time to reach each target say how"
                         " fast each scheme delivers the mission.")
           << "\n";
