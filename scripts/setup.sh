@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3-matplotlib python3-protobuf
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen tshark iproute2
+  docker-compose
 )
 
 missing=()

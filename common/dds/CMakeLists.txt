@@ -10,7 +10,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 set(FG_MSGS_IDL ${CMAKE_SOURCE_DIR}/idl/fg_msgs.idl)
 
-add_library(fg_dds_core STATIC names.cc qos.cc validate.cc)
+add_library(fg_dds_core STATIC names.cc qos.cc validate.cc discovery.cc)
 fg_strict(fg_dds_core)
 
 add_subdirectory(cyclonedds)

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace fg::dds {
 
@@ -134,6 +135,36 @@ class Reader {
   std::unique_ptr<detail::ReaderBackend> backend_;
 };
 
+// What built-in discovery (SPDP/SEDP) knows of the domain's other participants and their endpoints,
+// whichever vendor they use. The vendor is the RTPS vendor id in the first two bytes of the GUID
+// prefix (Cyclone DDS 0x0110, Fast DDS 0x010f). host and process_id come from the USER_DATA every
+// fgnmpc participant sends (participant_identity below); other participants leave them empty.
+struct DiscoveredParticipant {
+  std::string guid_prefix;  // 24 hex digits
+  std::string name;         // ENTITY_NAME (ParticipantConfig::name), empty when not sent
+  std::string vendor;       // "cyclonedds", "fastdds", else "vendor 0xNNNN"
+  std::string host;
+  int process_id = 0;       // 0: unknown
+};
+
+struct DiscoveredEndpoint {
+  std::string topic;
+  std::string type_name;
+  bool is_writer = false;
+  std::string guid;              // 32 hex digits
+  std::string participant_guid_prefix;
+  std::string participant_name;  // empty when its participant is not (yet) known
+  std::string vendor;
+};
+
+// The vendor name of an RTPS vendor id (the GUID prefix's first two bytes).
+std::string rtps_vendor_name(std::uint8_t high, std::uint8_t low);
+
+// The USER_DATA of every fgnmpc participant ("fgnmpc host=NAME pid=N"), and its parser: false when
+// the bytes are not of that form.
+std::string participant_identity();
+bool parse_participant_identity(const std::string& user_data, std::string* host, int* process_id);
+
 struct ReaderOptions {
   std::string vehicle_id;  // non-empty: samples of another vehicle are rejected and counted
 };
@@ -145,6 +176,12 @@ class Participant {
   virtual ~Participant() = default;
   virtual Vendor vendor() const = 0;
   virtual int domain_id() const = 0;
+
+  // The other participants of the domain and their endpoints (this participant's own are left
+  // out), as discovery knows them once this participant has existed for at least `settle`: on
+  // loopback a system is found within a few hundred milliseconds, across vendors within ~2 s.
+  virtual std::vector<DiscoveredParticipant> discovered_participants(std::chrono::nanoseconds settle) = 0;
+  virtual std::vector<DiscoveredEndpoint> discovered_endpoints(std::chrono::nanoseconds settle) = 0;
 
   template <class T>
   std::unique_ptr<Writer<T>> writer(const std::string& topic, QosProfile profile, const QosOptions& options = {}) {

@@ -1,8 +1,10 @@
 // fgctl: the command line of fgnmpc.
 #include "common/cli/args.h"
 #include "services/fgctl/bench_command.h"
+#include "services/fgctl/node_command.h"
 #include "services/fgctl/run_command.h"
 #include "services/fgctl/sim_command.h"
+#include "services/fgctl/topic_command.h"
 
 #include <cstring>
 #include <exception>
@@ -16,7 +18,9 @@ const char* kUsage =
     "  sim       run the closed loop in one process and write the run outputs\n"
     "  bench     reproduce the paper's Table I, Fig. 4 and Fig. 5 in one process\n"
     "  record    join a running system and record every topic\n"
-    "  report    rebuild a run's outputs from its record file\n\n"
+    "  report    rebuild a run's outputs from its record file\n"
+    "  topic     list, echo, measure (hz) and publish (pub) the live topics of a domain\n"
+    "  node      list the running services of a domain\n\n"
     "`fgctl <command> --help` describes each command.\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input file, 4 a constraint was violated\n";
 }  // namespace
@@ -33,6 +37,8 @@ int main(int argc, char** argv) {
     if (command == "run") return fg::fgctl::run_command(argc, argv, 2);
     if (command == "record") return fg::fgctl::record_command(argc, argv, 2);
     if (command == "report") return fg::fgctl::report_command(argc, argv, 2);
+    if (command == "topic") return fg::fgctl::topic_command(argc, argv, 2);
+    if (command == "node") return fg::fgctl::node_command(argc, argv, 2);
     std::cerr << "fgctl: unknown command '" << command << "'\n" << kUsage;
     return fg::cli::kUsage;
   } catch (const fg::cli::UsageError& e) {

@@ -1,6 +1,7 @@
 // The Cyclone DDS backend: participant, typed writers and readers over idlc's C types.
 #include "common/dds/backend_factory.h"
 #include "common/dds/cyclonedds/cyclone_convert.h"
+#include "common/dds/cyclonedds/cyclone_discovery.h"
 #include "common/dds/cyclonedds/cyclone_domain.h"
 #include "common/dds/cyclonedds/cyclone_types.h"
 #include "common/dds/qos.h"
@@ -8,7 +9,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <cstdio>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -65,16 +65,6 @@ class Qos {
   }
   dds_qos_t* qos_;
 };
-
-std::string guid_hex(const dds_guid_t& guid) {
-  std::string out;
-  char byte[3];
-  for (const unsigned char b : guid.v) {
-    std::snprintf(byte, sizeof byte, "%02x", b);
-    out += byte;
-  }
-  return out;
-}
 
 // Polls until `reached()` or the timeout passes.
 template <class Predicate>
@@ -297,16 +287,36 @@ class CycloneParticipant final : public Participant {
   explicit CycloneParticipant(const ParticipantConfig& config) : domain_(config.domain_id, config.config_file) {
     dds_qos_t* qos = dds_create_qos();
     dds_qset_entity_name(qos, config.name.c_str());
+    const std::string identity = participant_identity();
+    dds_qset_userdata(qos, identity.data(), identity.size());
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos, nullptr);
     dds_delete_qos(qos);
     checked_entity(participant_, "creating a participant on domain " + std::to_string(config.domain_id));
+    try {
+      discovery_ = std::make_unique<BuiltinDiscovery>(participant_);
+    } catch (...) {
+      dds_delete(participant_);
+      throw;
+    }
   }
-  ~CycloneParticipant() override { dds_delete(participant_); }
+  ~CycloneParticipant() override {
+    discovery_.reset();
+    dds_delete(participant_);
+  }
   CycloneParticipant(const CycloneParticipant&) = delete;
   CycloneParticipant& operator=(const CycloneParticipant&) = delete;
 
   Vendor vendor() const override { return Vendor::kCycloneDds; }
   int domain_id() const override { return domain_.domain_id(); }
+
+  std::vector<DiscoveredParticipant> discovered_participants(std::chrono::nanoseconds settle) override {
+    std::this_thread::sleep_until(created_ + settle);
+    return discovery_->participants();
+  }
+  std::vector<DiscoveredEndpoint> discovered_endpoints(std::chrono::nanoseconds settle) override {
+    std::this_thread::sleep_until(created_ + settle);
+    return discovery_->endpoints();
+  }
 
  protected:
   std::unique_ptr<detail::WriterBackend> make_writer(TypeId type, const std::string& topic, QosProfile profile,
@@ -356,7 +366,9 @@ class CycloneParticipant final : public Participant {
   };
 
   DomainLease domain_;
+  const std::chrono::steady_clock::time_point created_ = std::chrono::steady_clock::now();
   dds_entity_t participant_ = 0;
+  std::unique_ptr<BuiltinDiscovery> discovery_;
   std::mutex mutex_;
   std::map<std::string, TopicEntry> topics_;
 };

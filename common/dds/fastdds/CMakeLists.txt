@@ -34,6 +34,7 @@ add_library(fg_dds_fastdds STATIC
   qos_mapping.cc
   participant_qos.cc
   participant_core.cc
+  discovery.cc
   entities.cc
   participant.cc)
 target_link_libraries(fg_dds_fastdds PUBLIC fg_dds_core PRIVATE fg_dds_fastdds_types fastrtps fastcdr tinyxml2::tinyxml2)

@@ -6,8 +6,11 @@
 #include "common/dds/fastdds/type_bindings.h"
 #include "common/dds/qos.h"
 
+#include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace fg::dds {
 namespace fastdds {
@@ -20,6 +23,15 @@ class FastDdsParticipant final : public Participant {
 
   Vendor vendor() const override { return Vendor::kFastDds; }
   int domain_id() const override { return domain_id_; }
+
+  std::vector<DiscoveredParticipant> discovered_participants(std::chrono::nanoseconds settle) override {
+    std::this_thread::sleep_until(created_ + settle);
+    return core_->discovery().participants();
+  }
+  std::vector<DiscoveredEndpoint> discovered_endpoints(std::chrono::nanoseconds settle) override {
+    std::this_thread::sleep_until(created_ + settle);
+    return core_->discovery().endpoints();
+  }
 
  protected:
   std::unique_ptr<detail::WriterBackend> make_writer(TypeId type, const std::string& topic, QosProfile profile,
@@ -49,6 +61,7 @@ class FastDdsParticipant final : public Participant {
 
   std::shared_ptr<ParticipantCore> core_;
   int domain_id_;
+  const std::chrono::steady_clock::time_point created_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace

@@ -26,11 +26,12 @@ bool is_portable_topic_name(const std::string& name) {
 ParticipantCore::ParticipantCore(const ParticipantConfig& config) {
   const fdds::DomainParticipantQos qos = participant_qos(config);
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<fdds::DomainId_t>(config.domain_id), qos);
+      static_cast<fdds::DomainId_t>(config.domain_id), qos, &discovery_, fdds::StatusMask::none());
   if (participant_ == nullptr) {
     throw DdsError("Fast DDS could not create participant '" + config.name + "' on domain " +
                    std::to_string(config.domain_id));
   }
+  discovery_.set_own_prefix(participant_->guid().guidPrefix);
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {

@@ -2,6 +2,7 @@
 // One Fast DDS DomainParticipant with the publisher, subscriber and topics its writers and readers
 // share. Writers and readers hold it by shared_ptr, so it lives until the last of them and the
 // Participant object are gone, whatever order the application destroys them in.
+#include "common/dds/fastdds/discovery.h"
 #include "common/dds/participant.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -29,10 +30,12 @@ class ParticipantCore {
 
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  const DiscoveryListener& discovery() const { return discovery_; }
 
  private:
   void destroy();
 
+  DiscoveryListener discovery_;  // outlives participant_, whose listener it is
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

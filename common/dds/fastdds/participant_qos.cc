@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace fg::dds::fastdds {
 namespace {
@@ -98,6 +99,8 @@ fdds::DomainParticipantQos file_qos(const std::string& file) {
 fdds::DomainParticipantQos participant_qos(const ParticipantConfig& config) {
   fdds::DomainParticipantQos qos = config.config_file.empty() ? loopback_qos() : file_qos(config.config_file);
   qos.name(config.name);
+  const std::string identity = participant_identity();
+  qos.user_data().data_vec(std::vector<rtps::octet>(identity.begin(), identity.end()));
   return qos;
 }
 

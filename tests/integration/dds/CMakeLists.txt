@@ -38,3 +38,5 @@ add_dependencies(dds_malformed_test dds_raw_writer)
 fg_dds_test(dds_wire_names_test LABEL integration SOURCES wire_names_test.cc LIBS fg_dds fg_dds_test_samples)
 target_compile_definitions(dds_wire_names_test PRIVATE FG_DDS_PROBE="$<TARGET_FILE:dds_probe>")
 add_dependencies(dds_wire_names_test dds_probe)
+
+fg_dds_test(dds_discovery_test LABEL integration SOURCES discovery_test.cc LIBS fg_dds)

@@ -30,6 +30,7 @@ inline constexpr int kMalformed = 80;       // 2 reader vendors x kinds of malfo
 inline constexpr int kWireNames = 100;      // 2 vendors
 inline constexpr int kReaderFilter = 110;   // 2 vendors
 inline constexpr int kConfigErrors = 120;   // 2 vendors
+inline constexpr int kDiscovery = 175;      // 4 pairs: 175..178
 }  // namespace domains
 
 struct VendorPair {

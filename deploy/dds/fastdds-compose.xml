@@ -1,0 +1,32 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Fast DDS in the containers of deploy/docker-compose.yml: UDPv4 only (no shared memory between
+     containers), discovery by unicast to the other containers by service name (Docker's DNS), no
+     multicast needed (avoid_builtin_multicast; the bridge network is internal either way). -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+ <profiles>
+  <transport_descriptors>
+   <transport_descriptor>
+    <transport_id>udp_compose</transport_id>
+    <type>UDPv4</type>
+    <maxInitialPeersRange>32</maxInitialPeersRange>
+   </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="compose" is_default_profile="true">
+   <rtps>
+    <userTransports><transport_id>udp_compose</transport_id></userTransports>
+    <useBuiltinTransports>false</useBuiltinTransports>
+    <builtin>
+     <avoid_builtin_multicast>true</avoid_builtin_multicast>
+     <initialPeersList>
+      <locator><udpv4><address>plant</address></udpv4></locator>
+      <locator><udpv4><address>perception</address></udpv4></locator>
+      <locator><udpv4><address>governor</address></udpv4></locator>
+      <locator><udpv4><address>nmpc</address></udpv4></locator>
+      <locator><udpv4><address>recorder</address></udpv4></locator>
+      <locator><udpv4><address>mission</address></udpv4></locator>
+     </initialPeersList>
+    </builtin>
+   </rtps>
+  </participant>
+ </profiles>
+</dds>

@@ -1,0 +1,57 @@
+#include "services/fgctl/inspect_participant.h"
+
+#include <cstdio>
+
+namespace fg::fgctl {
+
+namespace {
+char kVerbose[] = "--verbose";
+}  // namespace
+
+std::vector<cli::OptionSpec> dds_inspection_options() {
+  return {{"domain", "ID", "DDS domain id", "0"},
+          {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
+          {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""}};
+}
+
+std::unique_ptr<dds::Participant> make_inspection_participant(const cli::Args& args) {
+  dds::ParticipantConfig config;
+  config.domain_id = args.get_int("domain");
+  if (config.domain_id < 0 || config.domain_id > 232) throw cli::UsageError("--domain: must be in 0..232");
+  try {
+    config.vendor = dds::resolve_vendor(args.get("dds-vendor"));
+  } catch (const dds::DdsError& e) {
+    throw cli::UsageError(e.what());
+  }
+  config.config_file = args.get("dds-config");
+  config.name = "fgctl";
+  return dds::Participant::create(config);
+}
+
+CommandLine split_command_line(int argc, char** argv, int first) {
+  CommandLine out;
+  out.options.push_back(argv[0]);
+  int i = first;
+  for (; i < argc && argv[i][0] != '-'; ++i) out.words.emplace_back(argv[i]);
+  for (; i < argc; ++i) out.options.push_back(std::string(argv[i]) == "-v" ? kVerbose : argv[i]);
+  return out;
+}
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(c));
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace fg::fgctl
