@@ -2,6 +2,7 @@ add_executable(fgctl main.cc sim_command.cc summary_table.cc run_command.cc run_
                in_process_run.cc bench_command.cc bench_table1.cc bench_figures.cc bench_support.cc)
 target_link_libraries(fgctl PRIVATE fg_service_common fg_topic_record fg_record fg_config fg_control fg_cli fg_dds)
 fg_strict(fgctl)
+target_compile_definitions(fgctl PRIVATE FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The services are what `fgctl run` starts: build them with it.
 add_dependencies(fgctl fg_plant_sim fg_perception fg_governor fg_nmpc)
 # fgctl run --fault: the fault injector (fault_plan.h).

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <vector>
 #include <iostream>
 #include <unistd.h>
 
@@ -35,15 +36,20 @@ record::RunSummary write_run_outputs(const services::RunAssembler& run, const co
 }
 
 namespace {
-// scripts/report.py of this source tree: $FG_REPORT_SCRIPT, else beside the binary (build/bin/../../scripts).
+// scripts/report.py: $FG_REPORT_SCRIPT, else beside the binary (build/bin/../../scripts), else in the
+// source tree fgctl was built from.
 std::string report_script() {
   if (const char* env = std::getenv("FG_REPORT_SCRIPT")) return env;
+  std::vector<std::filesystem::path> candidates;
   char exe[4096];
-  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n <= 0) return {};
-  exe[n] = '\0';
-  const auto candidate = std::filesystem::path(exe).parent_path() / ".." / ".." / "scripts" / "report.py";
-  return std::filesystem::exists(candidate) ? std::filesystem::canonical(candidate).string() : std::string();
+  if (const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1); n > 0) {
+    exe[n] = '\0';
+    candidates.push_back(std::filesystem::path(exe).parent_path() / ".." / ".." / "scripts" / "report.py");
+  }
+  candidates.push_back(std::filesystem::path(FG_SOURCE_DIR) / "scripts" / "report.py");
+  for (const auto& candidate : candidates)
+    if (std::filesystem::exists(candidate)) return std::filesystem::canonical(candidate).string();
+  return {};
 }
 }  // namespace
 

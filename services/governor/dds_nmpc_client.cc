@@ -6,6 +6,9 @@
 namespace fg::services {
 namespace {
 
+// A request unanswered this long is written again.
+constexpr std::chrono::milliseconds kResendAfter(250);
+
 Reply not_solved(control::nmpc::SqpStatus status, std::string reason) {
   Reply r;
   r.solved = false;
@@ -89,7 +92,9 @@ Reply DdsNmpcClient::solve(const Request& request) {
     return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (liveliness lost)");
   }
   const std::uint64_t map_version = map_version_();
-  requests_->write(to_message(request, vehicle_id_, map_version, budget_s));
+  const dds::NmpcRequest message = to_message(request, vehicle_id_, map_version, budget_s);
+  requests_->write(message);
+  auto last_sent = sent;
   const auto answered = [&](const Reply& reply) {
     last_answered_seq_ = request.seq;
     last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - sent).count();
@@ -121,6 +126,13 @@ Reply DdsNmpcClient::solve(const Request& request) {
         if (answers > 0) return without_solution();
         ++counters_.solver_not_alive;
         return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (liveliness lost)");
+      }
+      // Volatile request/reply: a request written while a solver was still matching is lost to it,
+      // so an unanswered one is written again (answers are matched by seq).
+      if (answers == 0 && Clock::now() - last_sent >= kResendAfter) {
+        requests_->write(message);
+        last_sent = Clock::now();
+        ++counters_.resent;
       }
       continue;
     }

@@ -23,6 +23,7 @@ struct NmpcClientCounters {
   std::uint64_t timeouts = 0;         // no valid answer by the deadline
   std::uint64_t stale = 0;            // answers to older requests that were never answered, ignored
   std::uint64_t duplicates = 0;       // further answers to an already answered request (replicas), ignored
+  std::uint64_t resent = 0;           // requests written again, unanswered after 250 ms
   std::uint64_t rejected = 0;         // answers that did not fit the request
   std::uint64_t solver_not_alive = 0; // not waited for: no live solution writer
 };

@@ -177,11 +177,11 @@ int governor_main(int argc, char** argv) {
   }
   const auto& n = client.counters();
   FG_LOG_INFO("stopped after step %lld; NMPC requests %llu, solved %llu, timeouts %llu, stale %llu, duplicate %llu, "
-              "rejected %llu, not alive %llu; states rejected %llu",
+              "resent %llu, rejected %llu, not alive %llu; states rejected %llu",
               static_cast<long long>(last_seq.value_or(-1)), static_cast<unsigned long long>(n.requests),
               static_cast<unsigned long long>(n.solved), static_cast<unsigned long long>(n.timeouts),
               static_cast<unsigned long long>(n.stale), static_cast<unsigned long long>(n.duplicates),
-              static_cast<unsigned long long>(n.rejected),
+              static_cast<unsigned long long>(n.resent), static_cast<unsigned long long>(n.rejected),
               static_cast<unsigned long long>(n.solver_not_alive),
               static_cast<unsigned long long>(states->status().rejected));
   return cli::kOk;

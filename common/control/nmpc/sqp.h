@@ -101,8 +101,10 @@ class SqpSolver {
       out.qp_iterations += solution_.iterations;
       if (qs != qp::Status::kSolved) {
         // A QP stopped at its iteration limit still gives a usable direction if it is nearly solved.
-        if (!(qs == qp::Status::kMaxIterations && solution_.residuals.stationarity < 1e-4 &&
-              solution_.residuals.dynamics < 1e-6))
+        // (An infeasible QP can look stationary at its limit: its rows and gap must be small too.)
+        const auto& res = solution_.residuals;
+        if (!(qs == qp::Status::kMaxIterations && res.stationarity < 1e-4 && res.dynamics < 1e-6 &&
+              res.inequality < 1e-6 && res.complementarity < 1e-4))
           return fail(out, SqpStatus::kQpFailure, std::string("QP ") + qp::to_string(qs));
       }
       const double violation = ocp_->dynamics_violation(w, x);
