@@ -167,9 +167,9 @@ std::vector<Scale> parse_scales(const std::string& text, const std::string& opti
 }
 
 config::LoadedScenario load_scenario(const std::string& path, double duration_override) {
-  config::LoadedScenario scenario = config::load_scenario_file(path);
-  if (duration_override < 0 || !std::isfinite(duration_override))
+  if (duration_override < 0 || !std::isfinite(duration_override))  // a bad flag before a bad file
     throw cli::UsageError("fgctl bench: --duration must be a positive number of seconds");
+  config::LoadedScenario scenario = config::load_scenario_file(path);
   if (duration_override > 0) {
     if (duration_override < scenario.governor.sample_time)
       throw cli::UsageError("fgctl bench: --duration must be at least one sample time (" +

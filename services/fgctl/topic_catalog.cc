@@ -3,6 +3,7 @@
 #include "services/fgctl/topic_tap.h"
 
 #include <algorithm>
+#include <map>
 
 namespace fg::fgctl {
 namespace {
@@ -27,7 +28,8 @@ class TypedTopicReader final : public TopicReader {
     do {
       const auto left = std::max<std::chrono::nanoseconds>(until - std::chrono::steady_clock::now(), {});
       if (!reader_->take_within(message, left, &info)) return false;
-    } while (skip_history_ && info.source_timestamp_ns > 0 && info.source_timestamp_ns < joined_ns_);
+    } while ((skip_history_ && info.source_timestamp_ns > 0 && info.source_timestamp_ns < joined_ns_) ||
+             repeated(info));
     const std::int64_t received = info.reception_timestamp_ns > 0 ? info.reception_timestamp_ns : system_now_ns();
     *sample = record::make_sample(message, topic_, received, info.source_timestamp_ns, info.writer);
     return true;
@@ -36,9 +38,21 @@ class TypedTopicReader final : public TopicReader {
   dds::ReaderStatus status() const override { return reader_->status(); }
 
  private:
+  // A sample seen before (same writer, same source time): delivered twice, counted once. Seen with
+  // a Fast DDS reader of a Cyclone writer in real time: 25 "Hz" of a 20 Hz topic, pairs 4 µs apart.
+  bool repeated(const dds::SampleInfo& info) {
+    if (info.source_timestamp_ns <= 0) return false;
+    auto [last, inserted] = last_source_ns_.try_emplace(info.writer, info.source_timestamp_ns);
+    if (inserted) return false;
+    if (info.source_timestamp_ns <= last->second) return true;
+    last->second = info.source_timestamp_ns;
+    return false;
+  }
+
   std::string topic_;
   bool skip_history_;
   std::int64_t joined_ns_;
+  std::map<std::string, std::int64_t> last_source_ns_;  // per writer
   std::unique_ptr<dds::Reader<T>> reader_;
 };
 

@@ -21,6 +21,9 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+// After the readers matched, before state 0.
+constexpr std::chrono::milliseconds kStartSettle(300);
+
 enum class Mode { kLockstep, kRealtime };
 enum class Failsafe { kHover, kHold };
 
@@ -128,10 +131,13 @@ int plant_main(int argc, char** argv) {
   };
 
   // Discovery across vendors can take seconds: a state published before its readers matched would
-  // be lost to them (volatile), so the plant starts when they are all there.
+  // be lost to them (volatile), so the plant starts when they are all there. Matching is seen from
+  // the writer's side first; the settle time lets each reader match the writer on its side too
+  // (seen: a recorder that missed state 0, so a run without its first step).
   if (!states->wait_for_readers(readers_expected, o.start_timeout))
     FG_LOG_WARN("only %d of %d readers of %s matched within %lld ms; starting anyway", states->status().matched_readers,
                 readers_expected, dds::topics::kPlantState, static_cast<long long>(o.start_timeout.count()));
+  std::this_thread::sleep_for(kStartSettle);
   FG_LOG_INFO("%s, %d steps of %.3f s, %d substeps", mode.c_str(), o.steps, ts, s.plant_substeps);
   if (o.mode == Mode::kLockstep) {
     for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
