@@ -42,16 +42,18 @@ ChildProcess::~ChildProcess() {
   if (pid_ > 0 && !exited_) stop(std::chrono::milliseconds(1000));
 }
 
-void ChildProcess::reap(int status) {
+void ChildProcess::reap(int status, const struct rusage& usage) {
   exited_ = true;
   exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  peak_rss_mb_ = static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB
 }
 
 bool ChildProcess::running() {
   if (exited_) return false;
   int status = 0;
-  const pid_t r = waitpid(pid_, &status, WNOHANG);
-  if (r == pid_) reap(status);
+  struct rusage usage {};
+  const pid_t r = wait4(pid_, &status, WNOHANG, &usage);
+  if (r == pid_) reap(status, usage);
   return !exited_;
 }
 
@@ -69,7 +71,8 @@ int ChildProcess::stop(std::chrono::milliseconds grace) {
   if (running()) {
     ::kill(pid_, SIGKILL);
     int status = 0;
-    if (waitpid(pid_, &status, 0) == pid_) reap(status);
+    struct rusage usage {};
+    if (wait4(pid_, &status, 0, &usage) == pid_) reap(status, usage);
   }
   return exit_code_;
 }

@@ -4,6 +4,7 @@
 // `kill -9` of fgctl leaves a service behind.
 #include <chrono>
 #include <string>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <vector>
 
@@ -22,16 +23,18 @@ class ChildProcess {
   pid_t pid() const { return pid_; }
   bool running();          // false once it exited (and reaped)
   int exit_code() const;   // after it exited: its code, or 128 + signal
+  double peak_rss_mb() const { return peak_rss_mb_; }  // after it exited: its peak resident set
   // SIGTERM, then SIGKILL after `grace`. Returns the exit code.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
   void signal(int signal_number);
 
  private:
-  void reap(int status);
+  void reap(int status, const struct rusage& usage);
   std::string name_;
   pid_t pid_ = -1;
   bool exited_ = false;
   int exit_code_ = -1;
+  double peak_rss_mb_ = 0.0;
 };
 
 }  // namespace fg::fgctl

@@ -72,6 +72,25 @@ dds::Vendor vendor_option(const cli::Args& args, const std::string& name, dds::V
   return *v;
 }
 
+// resources.json: each service's peak resident set (the kernel's, at its exit).
+void write_resources(const std::vector<std::unique_ptr<ChildProcess>>& children, const std::string& path, bool quiet) {
+  std::ofstream out(path);
+  out << "{";
+  std::string line;
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    char entry[160];
+    std::snprintf(entry, sizeof entry, "%s\n  \"%s\": {\"peak_rss_mb\": %.1f, \"exit_code\": %d}", i ? "," : "",
+                  children[i]->name().c_str(), children[i]->peak_rss_mb(), children[i]->exit_code());
+    out << entry;
+    char brief[80];
+    std::snprintf(brief, sizeof brief, " %s %.1f", children[i]->name().c_str(), children[i]->peak_rss_mb());
+    line += brief;
+  }
+  out << "\n}\n";
+  if (!out) std::fprintf(stderr, "run: cannot write %s\n", path.c_str());
+  if (!quiet) std::fprintf(stderr, "run: peak RSS [MB]%s\n", line.c_str());
+}
+
 // The services of one run, their vendors and command lines.
 struct ServicePlan {
   std::string name;
@@ -322,6 +341,7 @@ int run_command(int argc, char** argv, int first) {
   }
   tap.drain(sink);
   recorder.close();
+  write_resources(children, out_dir + "/resources.json", quiet);
   if (!quiet) {
     std::fprintf(stderr, "run: %s after %.1f s of wall-clock time; %llu samples in %s\n", stopped_because.c_str(),
                  std::chrono::duration<double>(Clock::now() - started).count(),

@@ -23,6 +23,8 @@ using Clock = std::chrono::steady_clock;
 
 // After the readers matched, before state 0.
 constexpr std::chrono::milliseconds kStartSettle(300);
+// After the last state, before the participant is deleted.
+constexpr std::chrono::milliseconds kFinalLinger(500);
 
 enum class Mode { kLockstep, kRealtime };
 enum class Failsafe { kHover, kHold };
@@ -196,6 +198,10 @@ int plant_main(int argc, char** argv) {
       step_plant(held);
     }
   }
+  // Linger before the participant goes: a reliable sample written just before its writer is
+  // deleted may never reach a slower reader (seen: a recorder without the last state, Fast DDS).
+  for (auto until = Clock::now() + kFinalLinger; Clock::now() < until && !stop_requested();)
+    std::this_thread::sleep_for(20ms);
   FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "
               "rejected at the boundary",
               o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),

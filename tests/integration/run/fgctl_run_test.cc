@@ -128,6 +128,10 @@ TEST_P(LockstepRun, EqualsInProcessTrajectoryAndReportReproducesSummary) {
   ASSERT_EQ(r.exit_code, 0) << r.output << read_file(dir + "/logs/governor.log") << read_file(dir + "/logs/nmpc.log");
   const auto summary = read_summary(dir);
   EXPECT_EQ(summary.mode(), "lockstep");
+  // Each service's peak RSS, from the kernel at its exit.
+  const std::string resources = read_file(dir + "/resources.json");
+  for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
+    EXPECT_NE(resources.find(std::string("\"") + service + "\": {\"peak_rss_mb\": "), std::string::npos) << resources;
   expect_safe_and_complete(summary);
 
   const auto distributed = states_and_inputs(dir + "/trajectory.csv");
