@@ -92,8 +92,11 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
     }
     const auto state = state_times_.find(step.k);
     const auto command = command_times_.find(step.k);
-    if (state != state_times_.end() && command != command_times_.end() && state->second.source_ns > 0)
-      latency.push_back(1e-6 * static_cast<double>(command->second.receive_ns - state->second.source_ns));
+    // Both writers' source times (one host, one clock): the recorder's receive times are its take
+    // times, up to a poll period late, so they would measure the recorder, not the loop.
+    if (state != state_times_.end() && command != command_times_.end() && state->second.source_ns > 0 &&
+        command->second.source_ns > 0)
+      latency.push_back(1e-6 * static_cast<double>(command->second.source_ns - state->second.source_ns));
   }
   auto* timing = s.mutable_timing_ms();
   *timing->mutable_total() = record::statistics(total);
