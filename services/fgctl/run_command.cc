@@ -5,13 +5,13 @@
 #include "common/dds/participant.h"
 #include "common/record/topic_record.h"
 #include "services/common/run_assembly.h"
+#include "services/common/runtime.h"
 #include "services/fgctl/fault_plan.h"
 #include "services/fgctl/process.h"
 #include "services/fgctl/run_outputs_writer.h"
 #include "services/fgctl/topic_tap.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <optional>
 #include <chrono>
@@ -31,17 +31,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_interrupt(int) { g_interrupted.store(true); }
-
-void install_interrupt_handlers() {
-  struct sigaction action {};
-  action.sa_handler = on_interrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
 
 std::string executable_dir() {
   char exe[4096];
@@ -268,7 +257,7 @@ int run_command(int argc, char** argv, int first) {
   const bool lockstep = d.mode == "lockstep";
   publish_targets_until(lockstep ? std::numeric_limits<double>::infinity() : 0.0);
 
-  install_interrupt_handlers();
+  services::install_stop_handlers();
   const std::string bin = executable_dir();
   std::vector<std::unique_ptr<ChildProcess>> children;
   std::vector<int> starts(plan.size(), 0);
@@ -314,7 +303,7 @@ int run_command(int argc, char** argv, int first) {
     if (k >= 0) publish_targets_until(static_cast<double>(k) * ts);
     injector.advance(static_cast<double>(std::max<std::int64_t>(k, 0)) * ts);
     if (k >= steps) stopped_because = "completed";
-    else if (g_interrupted) stopped_because = "interrupted";
+    else if (services::stop_requested()) stopped_because = "interrupted";
     else if (std::chrono::duration<double>(Clock::now() - started).count() > timeout_s) stopped_because = "timed out";
     for (auto& child : children)
       if (stopped_because.empty() && !child->running() && !injector.is_down(child->name())) {
@@ -362,7 +351,7 @@ int run_command(int argc, char** argv, int first) {
   if (stopped_because != "completed") {
     std::cerr << "fgctl run: incomplete run (" << stopped_because << "): " << run.contiguous_steps() << " of " << steps
               << " steps; outputs cover what was recorded\n";
-    return g_interrupted ? 130 : cli::kFailure;
+    return services::stop_requested() ? 130 : cli::kFailure;
   }
   return summary.safety().violations() == 0 ? cli::kOk : cli::kSafetyViolated;
 }
@@ -416,11 +405,11 @@ int record_command(int argc, char** argv, int first) {
   auto participant = dds::Participant::create(pc);
   TopicTap tap(*participant, args.get("vehicle"));
   record::RecordWriter recorder(args.get("out"), header);
-  install_interrupt_handlers();
+  services::install_stop_handlers();
   const auto started = Clock::now();
   auto last_progress = started;
   const bool quiet = args.has("quiet");
-  while (!g_interrupted && (duration < 0 || std::chrono::duration<double>(Clock::now() - started).count() < duration)) {
+  while (!services::stop_requested() && (duration < 0 || std::chrono::duration<double>(Clock::now() - started).count() < duration)) {
     tap.wait_and_drain(50ms, [&](const record::Sample& s) { recorder.append(s); });
     if (!quiet && Clock::now() - last_progress > 1s) {
       last_progress = Clock::now();

@@ -1,5 +1,6 @@
 // End-to-end: the real fgctl binary on the shipped scenarios; reads back its run outputs.
 #include "idl/run_summary.pb.h"
+#include "tests/support/fgctl_process.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
@@ -15,36 +16,12 @@
 
 namespace {
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string output;  // stdout + stderr
-};
+using fg::testing::ProcessResult;
+using fg::testing::read_file;
+using fg::testing::read_summary;
 
-ProcessResult run(const std::string& args) {
-  const std::string command = std::string(FG_FGCTL) + " " + args + " 2>&1";
-  ProcessResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+fg::testing::ProcessResult run(const std::string& args) { return fg::testing::run_fgctl(FG_FGCTL, args); }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fg::record::RunSummary read_summary(const std::string& dir) {
-  fg::record::RunSummary summary;
-  const auto status = google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary);
-  EXPECT_TRUE(status.ok()) << status.ToString();
-  return summary;
-}
 
 std::string out_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("fgctl_sim_test_" + name + "_" + std::to_string(::getpid()));

@@ -2,6 +2,7 @@
 // namespace), against `fgctl sim` of the same scenario. Domains 140..159 are this file's.
 #include "common/record/topic_record.h"
 #include "idl/run_summary.pb.h"
+#include "tests/support/fgctl_process.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
@@ -24,22 +25,12 @@
 
 namespace {
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string output;
-};
+using fg::testing::ProcessResult;
+using fg::testing::read_file;
+using fg::testing::read_summary;
 
-ProcessResult run_fgctl(const std::string& args) {
-  const std::string command = std::string(FG_FGCTL) + " " + args + " 2>&1";
-  ProcessResult r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[4096];
-  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+fg::testing::ProcessResult run_fgctl(const std::string& args) { return fg::testing::run_fgctl(FG_FGCTL, args); }
+
 
 // stdout of a shell command (the pattern trick 14[5] keeps pgrep from matching this shell).
 std::string shell(const std::string& command) {
@@ -50,20 +41,6 @@ std::string shell(const std::string& command) {
   while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
   pclose(pipe);
   return out;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fg::record::RunSummary read_summary(const std::string& dir) {
-  fg::record::RunSummary summary;
-  const auto status = google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary);
-  EXPECT_TRUE(status.ok()) << dir << ": " << status.ToString();
-  return summary;
 }
 
 std::string temp_dir(const std::string& name) {

@@ -1,0 +1,49 @@
+#pragma once
+// What the tests that start the real fgctl share: run it and collect its output and exit code,
+// read a file whole, read summary.json back.
+#include "idl/run_summary.pb.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace fg::testing {
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string output;  // stdout + stderr
+};
+
+// `fgctl ARGS` through the shell, stderr folded into the output.
+inline ProcessResult run_fgctl(const std::string& fgctl, const std::string& args) {
+  const std::string command = fgctl + " " + args + " 2>&1";
+  ProcessResult r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return r;
+  char buffer[4096];
+  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) r.output.append(buffer, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline record::RunSummary read_summary(const std::string& dir) {
+  record::RunSummary summary;
+  const auto status = google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary);
+  EXPECT_TRUE(status.ok()) << dir << ": " << status.ToString();
+  return summary;
+}
+
+}  // namespace fg::testing
