@@ -1,6 +1,7 @@
 // Vendor configuration files: the deploy/dds loopback files work; a missing file or one the vendor
-// refuses is a DdsError naming the file and the vendor's complaint. Also: a reader bound to one
-// vehicle rejects and counts samples of another.
+// refuses is a DdsError naming the file and the vendor's complaint; neither the built-in default nor
+// the deploy/dds loopback file joins a multicast group. Also: a reader bound to one vehicle rejects
+// and counts samples of another.
 #include "tests/integration/dds/dds_test_support.h"
 #include "tests/unit/dds/samples.h"
 
@@ -8,6 +9,9 @@
 
 #include <fstream>
 #include <limits>
+#include <map>
+#include <set>
+#include <sstream>
 
 namespace fg::dds::testing {
 namespace {
@@ -40,6 +44,55 @@ TEST_P(DdsConfig, LoopbackFileOfDeployWorks) {
   TargetReference got;
   ASSERT_TRUE(reader->take_within(got, kSampleTimeout));
   EXPECT_EQ(describe(got), describe(sample<TargetReference>()));
+}
+
+// The IPv4 multicast groups joined on each interface of this network namespace (/proc/net/igmp:
+// "<index> <device> : ..." lines, each followed by its groups in hexadecimal, host byte order).
+std::map<std::string, std::set<std::string>> multicast_groups() {
+  std::ifstream igmp("/proc/net/igmp");
+  std::map<std::string, std::set<std::string>> groups;
+  std::string line, device;
+  std::getline(igmp, line);  // header
+  while (std::getline(igmp, line)) {
+    std::istringstream fields(line);
+    std::string first;
+    fields >> first;
+    if (line.empty() || first.empty()) continue;
+    if (line[0] != '\t' && line[0] != ' ') {
+      fields >> device;
+      groups[device];
+    } else {
+      groups[device].insert(first);
+    }
+  }
+  return groups;
+}
+
+// Network safety: a participant with a reader and a writer, on the built-in default or on the deploy
+// file, joins no multicast group (only lo's all-hosts group 224.0.0.1, which the kernel holds, stays).
+// Fast DDS without explicit unicast locators joins 239.255.0.1 on lo; this is what catches it.
+TEST_P(DdsConfig, JoinsNoMulticastGroup) {
+  const Vendor vendor = GetParam();
+  const auto before = multicast_groups();
+  if (before.size() != 1 || !before.count("lo")) GTEST_SKIP() << "not in a private network namespace (netns_run.sh)";
+  for (const bool from_file : {false, true}) {
+    ParticipantConfig config;
+    config.vendor = vendor;
+    config.domain_id = domains::kMulticast + 2 * static_cast<int>(vendor) + (from_file ? 1 : 0);
+    if (from_file) config.config_file = deploy_file(vendor);
+    auto side = Participant::create(config);
+    auto reader = side->reader<TargetReference>(topics::kTarget, QosProfile::kLatched);
+    auto writer = side->writer<TargetReference>(topics::kTarget, QosProfile::kLatched);
+    ASSERT_TRUE(writer->wait_for_readers(1, kMatchTimeout));
+    writer->write(sample<TargetReference>());
+    TargetReference got;
+    ASSERT_TRUE(reader->take_within(got, kSampleTimeout));
+    const auto groups = multicast_groups();
+    for (const auto& [device, joined] : groups)
+      for (const auto& group : joined)
+        EXPECT_EQ(group, "010000E0") << vendor_name(vendor) << (from_file ? " with " + config.config_file : " built-in")
+                                     << ": multicast group " << group << " joined on " << device;
+  }
 }
 
 TEST_P(DdsConfig, MissingFileIsNamed) {

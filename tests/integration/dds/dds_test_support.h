@@ -29,7 +29,8 @@ inline constexpr int kKilledWriter = 70;    // 4 pairs
 inline constexpr int kMalformed = 80;       // 2 reader vendors x kinds of malformation: 80..99
 inline constexpr int kWireNames = 100;      // 2 vendors
 inline constexpr int kReaderFilter = 110;   // 2 vendors
-inline constexpr int kConfigErrors = 120;   // 2 vendors
+inline constexpr int kConfigErrors = 120;   // 2 vendors x 3 cases: 120..125
+inline constexpr int kMulticast = 126;      // 2 vendors x 2 configurations: 126..129
 inline constexpr int kDiscovery = 175;      // 4 pairs: 175..178
 }  // namespace domains
 
