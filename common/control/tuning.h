@@ -21,8 +21,9 @@ struct GovernorTuning {
   double terminal_energy_scale = 50.0;
   double obstacle_margin = 0.02;  // robustness margin around obstacles [m] (NMPC and FG)
   // Robustness margin inside the state bounds (|ẏ| <= ẏ_max − margin in the predictions). Not in the
-  // paper: it covers the peaks between samples that a prediction sampled every Ts cannot see
-  // (seen here: |ẏ| = 3.0006 m/s between samples with no margin).
+  // paper: in the NMPC, whose constraints hold at its nodes, it covers the peaks between samples
+  // (seen here: |ẏ| = 3.0006 m/s between samples with no margin); the DSM checks between samples
+  // itself (inter_sample.h) and keeps the margin as robustness.
   double state_bound_margin = 0.01;
   // κ schedule of Algorithm 1 (lines 8, 18, 29, 35).
   double kappa_initial = 1.0;  // κ0

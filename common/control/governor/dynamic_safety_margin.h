@@ -2,7 +2,9 @@
 // The dynamic safety margin Δ of (21): an N_FG-step prediction of the input-saturated PSC (21b)-(21c),
 // the scaled distance of every predicted output to the boundary of Y (21d), and the terminal
 // energy margin (21e) against E_max(v), the largest level set of E around x̄_v inside the locally
-// linearised constraints (closed form, [23, (S10)]).
+// linearised constraints (closed form, [23, (S10)]). Beyond the paper, the state bounds are checked
+// between the samples too (inter_sample.h): the plant flies the whole interval, not its ends.
+#include "common/control/governor/inter_sample.h"
 #include "common/control/terminal_law.h"
 #include "common/control/tuning.h"
 #include "common/geometry/obstacle_map.h"
@@ -105,12 +107,18 @@ class DynamicSafetyMargin {
         parts.inputs[static_cast<std::size_t>(j)] = std::min(parts.inputs[static_cast<std::size_t>(j)], m);
         worst = std::min(worst, m);
       }
-      for (std::size_t b = 0; b < bounds.size(); ++b) {
-        const double value = x(bounds[b].index);
-        const double m = tuning_.state_margin_scale *
-                         (std::min(value - bounds[b].lower, bounds[b].upper - value) - tuning_.state_bound_margin);
-        parts.states[b] = std::min(parts.states[b], m);
-        worst = std::min(worst, m);
+      const State x_next = model.step(x, u);  // x(i+1|k) = f_PS(x(i|k), v) (21c)
+      if (!bounds.empty()) {
+        // The state bounds over [t_i, t_i+1], u held: the range of each bounded state's Hermite cubic.
+        const State rate = plant.derivative(x, u), rate_next = plant.derivative(x_next, u);
+        for (std::size_t b = 0; b < bounds.size(); ++b) {
+          const int s = bounds[b].index;
+          const InterSampleRange range = hermite_range(x(s), rate(s), x_next(s), rate_next(s), model.sample_time());
+          const double m = tuning_.state_margin_scale *
+                           (std::min(range.lower - bounds[b].lower, bounds[b].upper - range.upper) - tuning_.state_bound_margin);
+          parts.states[b] = std::min(parts.states[b], m);
+          worst = std::min(worst, m);
+        }
       }
       if (map_->size() > 0) {
         const double m = tuning_.obstacle_margin_scale * (map_->min_distance(plant.position(x)) - tuning_.obstacle_margin);
@@ -121,7 +129,7 @@ class DynamicSafetyMargin {
         parts.trajectory = worst;
         parts.critical_step = i;
       }
-      x = model.step(x, u);  // x(i+1|k) = f_PS(x(i|k), v) (21c)
+      x = x_next;
       if (prediction) prediction->push_back(x);
     }
     parts.energy = law_->energy(x, x_eq);  // E(x(N_FG|k), v)

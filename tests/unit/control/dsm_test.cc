@@ -30,9 +30,12 @@ class DsmTest : public ::testing::Test {
 };
 
 // The DSM is negative exactly when the PSC prediction it made violates a (margin-tightened) constraint,
-// or ends outside the terminal energy level set; checked against the prediction itself.
+// at a sample or between samples, or ends outside the terminal energy level set; checked against the
+// prediction itself, each interval flown again by a fine RK4 (200 steps, the PSC input held).
 TEST_F(DsmTest, NegativeExactlyWhenThePredictionViolates) {
   const DynamicSafetyMargin<Model> dsm(w_.law, w_.map, w_.tuning);
+  const model::DiscreteModel<model::PlanarQuadrotor> fine(w_.plant, w_.model.sample_time() / 200, 1);
+  const double ydot_max = w_.plant.parameters().lateral_speed_max - w_.tuning.state_bound_margin;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int negatives = 0, positives = 0;
@@ -47,13 +50,20 @@ TEST_F(DsmTest, NegativeExactlyWhenThePredictionViolates) {
     std::vector<State> prediction;
     const DsmParts parts = dsm.evaluate(x, v, &prediction);
     ASSERT_EQ(static_cast<int>(prediction.size()), w_.tuning.prediction_steps);
-    bool violated = false;
+    const State x_eq = w_.plant.equilibrium_state(v);
+    const Input u_eq = w_.plant.equilibrium_input(v);
+    bool violated = false, at_samples = false;
     for (std::size_t i = 0; i + 1 < prediction.size(); ++i) {  // y(i|k), i in [1, N_FG − 1]
       const State& xi = prediction[i];
-      violated |= std::abs(xi(3)) > w_.plant.parameters().lateral_speed_max - w_.tuning.state_bound_margin;
-      violated |= clearance(xi) < w_.tuning.obstacle_margin;
+      at_samples |= std::abs(xi(3)) > ydot_max || clearance(xi) < w_.tuning.obstacle_margin;
+      const Input ui = w_.law.saturated(xi, x_eq, u_eq);
+      State between = xi;
+      for (int j = 0; j < 200 && !violated; ++j) {
+        between = fine.step(between, ui);
+        violated |= std::abs(between(3)) > ydot_max;
+      }
     }
-    const State x_eq = w_.plant.equilibrium_state(v);
+    violated |= at_samples;
     violated |= w_.law.energy(prediction.back(), x_eq) > dsm.energy_max(v);
     EXPECT_EQ(parts.value < 0.0, violated) << "trial " << trial << " dsm " << parts.value;
     EXPECT_DOUBLE_EQ(parts.value, std::min(parts.trajectory, parts.terminal_energy));
@@ -61,6 +71,32 @@ TEST_F(DsmTest, NegativeExactlyWhenThePredictionViolates) {
   }
   EXPECT_GT(negatives, 20);  // both outcomes were exercised
   EXPECT_GT(positives, 20);
+}
+
+// A fault trial's state (degraded mode, step 170 of fault_fig3 with seed 2131978304): every sample of
+// the PSC prediction keeps |ẏ| <= ẏ_max − margin, but the plant between two samples does not (it
+// reached |ẏ| = 3.0068). The DSM must see it.
+TEST_F(DsmTest, SeesAPeakBetweenSamplesThatTheSamplesMiss) {
+  const DynamicSafetyMargin<Model> dsm(w_.law, w_.map, w_.tuning);
+  State x;
+  x << 8.8778171948446811, 0.00030430061458797748, 0.88390068510769049, -1.3372324107715525, -0.21099204263428717,
+      0.18376002535140323;
+  const Reference v(7.4687877367322031, 0.22731538243491556);
+  std::vector<State> prediction;
+  const DsmParts parts = dsm.evaluate(x, v, &prediction);
+  const double ydot_max = w_.plant.parameters().lateral_speed_max - w_.tuning.state_bound_margin;
+  double at_samples = 0.0, between = 0.0;
+  const model::DiscreteModel<model::PlanarQuadrotor> fine(w_.plant, w_.model.sample_time() / 200, 1);
+  for (std::size_t i = 0; i + 1 < prediction.size(); ++i) {
+    at_samples = std::max(at_samples, std::abs(prediction[i](3)));
+    State xj = prediction[i];
+    const Input u = w_.law.saturated(xj, w_.plant.equilibrium_state(v), w_.plant.equilibrium_input(v));
+    for (int j = 0; j < 200; ++j) between = std::max(between, std::abs((xj = fine.step(xj, u))(3)));
+  }
+  ASSERT_LE(at_samples, ydot_max);  // the samples alone: safe
+  ASSERT_GT(between, ydot_max);     // the path: not
+  EXPECT_LT(parts.value, 0.0);
+  EXPECT_LT(parts.states[0], 0.0);
 }
 
 TEST_F(DsmTest, RestingFarFromObstaclesIsSafeAndRushingIntoOneIsNot) {
