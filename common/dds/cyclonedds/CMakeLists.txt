@@ -18,6 +18,6 @@ target_include_directories(fg_dds_cyclonedds_types PUBLIC ${FG_CYCLONE_GEN_DIR})
 target_link_libraries(fg_dds_cyclonedds_types PUBLIC CycloneDDS::ddsc)
 set_target_properties(fg_dds_cyclonedds_types PROPERTIES LINKER_LANGUAGE C)
 
-add_library(fg_dds_cyclonedds STATIC cyclone_participant.cc cyclone_convert.cc cyclone_domain.cc cyclone_discovery.cc)
+add_library(fg_dds_cyclonedds STATIC cyclone_participant.cc cyclone_convert.cc cyclone_domain.cc cyclone_discovery.cc cyclone_log.cc)
 target_link_libraries(fg_dds_cyclonedds PUBLIC fg_dds_core PRIVATE fg_dds_cyclonedds_types)
 fg_strict(fg_dds_cyclonedds)

@@ -1,9 +1,8 @@
 #include "common/dds/cyclonedds/cyclone_domain.h"
 
+#include "common/dds/cyclonedds/cyclone_log.h"
 #include "common/dds/cyclonedds/cyclone_types.h"
 #include "common/dds/participant.h"
-
-#include <dds/ddsrt/log.h>
 
 #include <fstream>
 #include <map>
@@ -45,28 +44,6 @@ std::string read_config_file(const std::string& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-// Cyclone reports configuration errors only through its log; this collects them while a domain is
-// created (the log sink is process-wide, so creation is serialised by the registry mutex).
-class LogCapture {
- public:
-  LogCapture() { dds_set_log_sink(&LogCapture::sink, this); }
-  ~LogCapture() { dds_set_log_sink(nullptr, nullptr); }
-  LogCapture(const LogCapture&) = delete;
-  LogCapture& operator=(const LogCapture&) = delete;
-  std::string text() const { return text_; }
-
- private:
-  static void sink(void* self, const dds_log_data_t* data) {
-    auto* capture = static_cast<LogCapture*>(self);
-    std::string line(data->message + data->hdrsize, data->size - data->hdrsize);
-    while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
-    if (line.empty()) return;
-    if (!capture->text_.empty()) capture->text_ += "; ";
-    capture->text_ += line;
-  }
-  std::string text_;
-};
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include "common/dds/cyclonedds/cyclone_convert.h"
 #include "common/dds/cyclonedds/cyclone_discovery.h"
 #include "common/dds/cyclonedds/cyclone_domain.h"
+#include "common/dds/cyclonedds/cyclone_log.h"
 #include "common/dds/cyclonedds/cyclone_types.h"
 #include "common/dds/qos.h"
 #include "common/dds/validate.h"
@@ -148,7 +149,8 @@ class CycloneReader final : public detail::ReaderBackend {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy,
                 const ReaderOptions& options)
-      : topic_name_(topic_name), options_(options), liveliness_(std::make_unique<LivelinessCounts>()) {
+      : topic_name_(topic_name), options_(options), liveliness_(std::make_unique<LivelinessCounts>()),
+        drops_before_(deserialisation_drops(topic_name).count), drops_seen_(drops_before_) {
     const Qos qos(policy);
     dds_listener_t* listener = dds_create_listener(liveliness_.get());
     dds_lset_liveliness_changed(listener, &on_liveliness_changed);
@@ -212,10 +214,19 @@ class CycloneReader final : public detail::ReaderBackend {
     out.deadline_missed = deadline.total_count;
     out.liveliness_lost = liveliness_->lost.load();
     out.sample_lost = lost.total_count;
+    // Samples Cyclone dropped while deserialising (out-of-range enum, over-long sequence or string)
+    // never reach accept(): they are counted from its log, since this reader was created.
+    const DeserialisationDrops drops = deserialisation_drops(topic_name_);
     std::lock_guard<std::mutex> lock(mutex_);
     out.received = received_;
-    out.rejected = rejected_;
+    out.rejected = rejected_ + (drops.count - drops_before_);
     out.last_rejection = last_rejection_;
+    if (drops.count > drops_seen_) {
+      drops_seen_ = drops.count;
+      last_rejection_ = out.last_rejection = std::string(TypeTraits<T>::type_name) + " on " + topic_name_ +
+                                             ": dropped by Cyclone DDS while deserialising (an enum out of range or a"
+                                             " sequence or string over its bound; Cyclone says: " + drops.last_reason + ")";
+    }
     return out;
   }
 
@@ -260,7 +271,9 @@ class CycloneReader final : public detail::ReaderBackend {
   mutable std::mutex mutex_;
   std::uint64_t received_ = 0;
   std::uint64_t rejected_ = 0;
-  std::string last_rejection_;
+  mutable std::string last_rejection_;
+  std::uint64_t drops_before_ = 0;        // Cyclone's deserialisation drops on this topic before this reader
+  mutable std::uint64_t drops_seen_;      // ... when status() last looked
   std::map<dds_instance_handle_t, std::string> writer_guids_;
 };
 

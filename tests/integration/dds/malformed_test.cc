@@ -1,9 +1,9 @@
 // Malformed samples sent over the wire (by dds_raw_writer, another process, through an unchecked
 // twin type) never reach the application: the reader drops and counts them, and the valid sample
-// written after each one still arrives. Cyclone DDS itself refuses an out-of-range enum or an
-// oversize bounded sequence while deserialising (it logs and drops the sample before any reader
-// sees it, so those never reach the backend's counters); everything else is counted in
-// ReaderStatus::rejected with its reason.
+// written after each one still arrives; each is counted in ReaderStatus::rejected with its reason.
+// Cyclone DDS itself refuses an out-of-range enum or an oversize bounded sequence while
+// deserialising, before any reader sees it; the backend counts those from Cyclone's log
+// (cyclone_log.h), with Cyclone's reason rather than the field's name.
 #include "tests/integration/dds/dds_test_support.h"
 
 #include <gtest/gtest.h>
@@ -69,14 +69,14 @@ TEST_P(DdsMalformed, RejectedCountedAndTheNextValidSampleArrives) {
 
   const ReaderStatus status = reader->status();
   EXPECT_EQ(status.received, 1u);
+  EXPECT_EQ(status.rejected, 1u);
   const bool vendor_refuses_on_deserialise = vendor == Vendor::kCycloneDds && kind != "nan";
-  if (vendor_refuses_on_deserialise) {
-    EXPECT_EQ(status.rejected, 0u);
-  } else {
-    EXPECT_EQ(status.rejected, 1u);
-    const std::string field = kind == "nan" ? "v[1]" : kind == "enum" ? "source" : "u";
-    EXPECT_NE(status.last_rejection.find(field), std::string::npos) << status.last_rejection;
-  }
+  const std::string named = vendor_refuses_on_deserialise ? "dropped by Cyclone DDS while deserialising"
+                            : kind == "nan"                ? "v[1]"
+                            : kind == "enum"               ? "source"
+                                                           : "u";
+  EXPECT_NE(status.last_rejection.find(named), std::string::npos) << status.last_rejection;
+  EXPECT_NE(status.last_rejection.find(topics::kControlCommand), std::string::npos) << status.last_rejection;
 }
 
 std::string case_name(const ::testing::TestParamInfo<std::tuple<Vendor, int>>& info) {

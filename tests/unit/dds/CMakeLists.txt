@@ -5,3 +5,4 @@ fg_strict(fg_dds_test_samples)
 
 fg_dds_test(dds_validate_test LABEL unit SOURCES validate_test.cc LIBS fg_dds_test_samples fg_dds_core)
 fg_dds_test(dds_names_test LABEL unit SOURCES names_test.cc LIBS fg_dds)
+fg_unit_test(dds_cyclone_log_test SOURCES cyclone_log_test.cc LIBS fg_dds_cyclonedds)
