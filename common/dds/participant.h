@@ -75,7 +75,7 @@ struct ReaderStatus {
 
 struct SampleInfo {
   std::int64_t source_timestamp_ns = 0;     // the writer's clock
-  std::int64_t reception_timestamp_ns = 0;  // this process's system clock at take
+  std::int64_t reception_timestamp_ns = 0;  // this process's system clock at arrival (Fast DDS) or at take (Cyclone)
   std::string writer;                        // writer GUID, hex
 };
 

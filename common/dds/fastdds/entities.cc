@@ -118,7 +118,10 @@ bool ReaderEntity::take_sample(void* sample, SampleInfo* info) {
     }
     if (!vendor_info.valid_data) continue;
     info->source_timestamp_ns = vendor_info.source_timestamp.to_ns();
-    info->reception_timestamp_ns = system_clock_ns();
+    // Fast DDS stamps the arrival itself (system clock); taking may come later (a reader drained
+    // after a pause would otherwise show a burst of arrivals microseconds apart).
+    const std::int64_t arrived = vendor_info.reception_timestamp.to_ns();
+    info->reception_timestamp_ns = arrived > 0 ? arrived : system_clock_ns();
     info->writer = guid_hex(vendor_info.sample_identity.writer_guid());
     return true;
   }
