@@ -47,7 +47,7 @@ services:
     hostname: governor
     environment:
       FG_DDS_VENDOR: ${FG_GOVERNOR_VENDOR:-cyclonedds}
-    command: [fg_governor, --scenario, "/scenario/${FG_SCENARIO:-paper_fig3.textproto}", --nmpc-deadline-ms, "30",
+    command: [fg_governor, --scenario, "/scenario/${FG_SCENARIO:-paper_fig3.textproto}", --nmpc-deadline-ms, "15",
               --domain, "${FG_DOMAIN:-0}", --dds-config, "/dds/${FG_GOVERNOR_VENDOR:-cyclonedds}-compose.xml"]
 
   nmpc:

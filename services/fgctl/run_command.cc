@@ -130,7 +130,7 @@ int run_command(int argc, char** argv, int first) {
                   {"governor-vendor", "NAME", "vendor of governor", ""},
                   {"nmpc-vendor", "NAME", "vendor of nmpc", ""},
                   {"dds-config", "FILE", "vendor XML config for every process (default: built-in loopback)", ""},
-                  {"nmpc-deadline-ms", "MS", "NMPC deadline per step (default: 5000 lockstep, 30 real time)", ""},
+                  {"nmpc-deadline-ms", "MS", "NMPC deadline per step (default: 5000 lockstep, 0.3 Ts real time: 15 ms for Ts = 50 ms)", ""},
                   {"sensing-radius", "M", "perception's sensing radius (default: the scenario's; 0 = all)", ""},
                   {"duration", "S", "fly this long (default: the scenario's duration)", ""},
                   {"timeout-s", "S", "give up after this much wall-clock time (default: 120 + 10 x duration)", ""},
@@ -183,12 +183,17 @@ int run_command(int argc, char** argv, int first) {
   const bool quiet = args.has("quiet");
   std::filesystem::create_directories(out_dir + "/logs");
 
+  // Real time: the NMPC gets 0.3 Ts per step, so a command follows the previous one within Ts + 0.3 Ts
+  // plus the plant's and the scheduler's jitter, inside the 1.5 Ts of issue #5.
+  constexpr double kRealTimeDeadlineFraction = 0.3;
   std::vector<ServicePlan> plan = {
       {"plant_sim", "fg_plant_sim", vendor_option(args, "plant-vendor", base_vendor), {"--mode", d.mode, "--steps", std::to_string(steps), "--wait-for-readers", "3"}},
       {"perception", "fg_perception", vendor_option(args, "perception-vendor", base_vendor), {}},
       {"governor", "fg_governor", vendor_option(args, "governor-vendor", base_vendor),
        {"--controller", d.controller, "--horizon", std::to_string(d.horizon), "--nmpc-deadline-ms",
-        args.has("nmpc-deadline-ms") ? args.get("nmpc-deadline-ms") : d.mode == "lockstep" ? "5000" : "30"}},
+        args.has("nmpc-deadline-ms") ? args.get("nmpc-deadline-ms")
+        : d.mode == "lockstep"         ? "5000"
+                                       : std::to_string(kRealTimeDeadlineFraction * ts * 1e3)}},
       {"nmpc", "fg_nmpc", vendor_option(args, "nmpc-vendor", base_vendor), {}}};
   if (args.has("sensing-radius")) {
     plan[1].extra.push_back("--sensing-radius");

@@ -273,7 +273,7 @@ TEST_P(TopicTest, PublishedTargetMovesTheVehicle) {
   };
   start("fg_nmpc", {});
   start("fg_perception", {});
-  start("fg_governor", {"--nmpc-deadline-ms", "30"});
+  start("fg_governor", {"--nmpc-deadline-ms", "15"});
   start("fg_plant_sim", {"--mode", "realtime", "--wait-for-readers", "2"});
   const auto logs = [&] {
     std::string text;

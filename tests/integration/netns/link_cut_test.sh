@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The multi-host harness (deploy/netns/fgnet.sh) with the nmpc namespace's link cut for 3 s in the
+# middle of the flight: the loop lives on (fallback steps, no constraint violation, no step without
+# a command) and the governor flies NMPC commands again within 1 s of the link coming back.
+# Exit 77 (skipped) where network namespaces are refused.
+#   link_cut_test.sh HARNESS BIN_DIR SCENARIO [VENDOR]
+set -euo pipefail
+harness=$1 bin=$2 scenario=$3 vendor=${4:-cyclonedds}
+out=$(mktemp -d "${TMPDIR:-/tmp}/fgnet_link_cut.XXXXXX")
+status=0
+"$harness" --out "$out" --bin "$bin" --scenario "$scenario" --vendor "$vendor" --cut nmpc@5+3 --domain 7 || status=$?
+[ "$status" -eq 3 ] && { echo "skipped: network namespaces refused here"; exit 77; }
+[ "$status" -eq 0 ] || { echo "FAIL: the harness exited with $status"; tail -n 5 "$out"/logs/*.log; exit 1; }
+
+down=$(awk -F'\t' '$1 == "link down" { print $3 }' "$out/events.tsv")
+up=$(awk -F'\t' '$1 == "link up" { print $3 }' "$out/events.tsv")
+# summary.json: the one "violations" key is the safety checker's total (the others are input_..., ...).
+violations=$(grep -o '"violations": *"[0-9]*"' "$out/summary.json" | grep -o '[0-9]\+' || echo missing)
+without_command=$(grep -o '[0-9]* steps without a command in time' "$out/logs/plant.log" | grep -o '^[0-9]*' || echo missing)
+# trajectory.csv: t is column 2, the command's source column 15 (nmpc | fallback | psc).
+read -r fallback degraded nmpc_back <<< "$(awk -F, -v down="$down" -v up="$up" '
+  NR > 1 && $2 >= down && $2 <= up + 1 { fallback += $15 == "fallback"; degraded += $15 == "psc" }
+  NR > 1 && $2 >= up && $15 == "nmpc" && back == "" { back = $2 }
+  END { printf "%d %d %s\n", fallback, degraded, back == "" ? "never" : back }' "$out/trajectory.csv")"
+echo "link down at t = $down s, up at $up s; fallback steps $fallback, degraded-mode steps $degraded;" \
+     "NMPC commands again at t = $nmpc_back s; violations $violations; steps without a command $without_command"
+fail=0
+[ "$violations" = 0 ] || { echo "FAIL: $violations constraint violations"; fail=1; }
+[ "$without_command" = 0 ] || { echo "FAIL: $without_command steps without a command"; fail=1; }
+[ "$fallback" -gt 0 ] || { echo "FAIL: no fallback step while the link was down"; fail=1; }
+if [ "$nmpc_back" = never ]; then
+  echo "FAIL: no NMPC command after the link came back"; fail=1
+else
+  awk -v back="$nmpc_back" -v up="$up" 'BEGIN { exit !(back - up <= 1.0) }' ||
+    { echo "FAIL: NMPC commands again $(awk -v b="$nmpc_back" -v u="$up" 'BEGIN { print b - u }') s after the link came back (> 1 s)"; fail=1; }
+fi
+[ "$fail" -eq 0 ] && rm -rf "$out" || echo "outputs kept in $out"
+exit "$fail"
