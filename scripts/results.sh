@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates docs/RESULTS.md (and docs/figures/) from runs: Table I, Fig. 4 and Fig. 5 of the
-# paper, each by its `fgctl bench` command, in one process each. Builds first (scripts/build.sh)
+# paper, each by its `fgctl bench` command, in one process each, then the services over loopback DDS
+# (`fgctl bench services`, in a private network namespace). Builds first (scripts/build.sh)
 # unless FGCTL names an fgctl binary to use. Takes a few minutes; progress goes to stderr.
 # usage: bash scripts/results.sh [extra options for every bench command, e.g. --quiet]
 set -euo pipefail
@@ -13,10 +14,11 @@ out="out/results-$(date +%Y%m%d-%H%M%S)"
 # Exit code 4 (a constraint was violated) is reported by the page itself; anything else stops here.
 run() {
   local rc=0
-  "$FGCTL" bench "$@" --results docs/RESULTS.md || rc=$?
+  tests/netns_run.sh "$FGCTL" bench "$@" --results docs/RESULTS.md || rc=$?
   [ "$rc" -eq 0 ] || [ "$rc" -eq 4 ] || exit "$rc"
 }
 run table1 --nmpc-alone --out "$out/table1" "$@"
 run fig4 --out "$out/fig4" "$@"
 run fig5 --out "$out/fig5" "$@"
+run services --out "$out/services" "$@"
 echo "results: wrote docs/RESULTS.md and docs/figures/ (runs under $out/)" >&2

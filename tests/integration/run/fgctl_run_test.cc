@@ -183,6 +183,26 @@ TEST(FgctlRun, RealTimeModeCompletesAndReportsLatency) {
   std::filesystem::remove_all(dir);
 }
 
+// bench services: the in-process run and one lockstep run over DDS, reported on the results page
+// with each service's peak RSS (the numbers are the runs', not asserted beyond being measured).
+TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
+  const std::string dir = temp_dir("bench_services");
+  const std::string page = dir + "/RESULTS.md";
+  const auto r = run_fgctl("bench services --quiet --vendors cyclonedds --realtime-vendor none --domain 146 --scenario " +
+                           scenario("paper_fig3") + " --out " + dir + "/runs --results " + page);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string text = fg::testing::read_file(page);
+  EXPECT_NE(text.find("<!-- bench:services -->"), std::string::npos) << text;
+  EXPECT_NE(text.find("| lockstep, cyclonedds | 501 | 0 |"), std::string::npos) << text;
+  for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
+    EXPECT_NE(text.find(std::string("| ") + service + " (lockstep, cyclonedds) | "), std::string::npos) << service;
+  const auto rss_at = text.find("| in process: `fgctl sim`");
+  ASSERT_NE(rss_at, std::string::npos) << text;
+  const auto value_at = text.find("| ", rss_at + 2) + 2;  // the cell after the name
+  EXPECT_GT(std::stod(text.substr(value_at)), 1.0) << text.substr(rss_at, 120);
+  std::filesystem::remove_all(dir);
+}
+
 // Ctrl-C: fgctl stops every service, keeps what it recorded and says the run is incomplete.
 TEST(FgctlRun, InterruptStopsEveryServiceAndKeepsTheRecord) {
   const std::string dir = temp_dir("interrupt");

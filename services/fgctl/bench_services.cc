@@ -1,0 +1,237 @@
+#include "services/fgctl/bench_services.h"
+
+#include "common/cli/args.h"
+#include "idl/run_summary.pb.h"
+#include "services/fgctl/bench_support.h"
+#include "services/fgctl/process.h"
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+namespace fg::fgctl {
+namespace {
+
+using bench::fixed;
+using namespace std::chrono_literals;
+
+constexpr double kServiceRssLimitMb = 50.0;  // issue #8: each service <= 50 MB
+constexpr double kAddedCycleGoalMs = 0.3;    // issue #4: DDS adds <= 0.3 ms median per cycle
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string self_path() {
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) throw std::runtime_error("cannot find fgctl's own path");
+  exe[n] = '\0';
+  return exe;
+}
+
+// One child fgctl (sim or run), waited for; its exit code and peak RSS.
+struct ChildRun {
+  int exit_code = -1;
+  double peak_rss_mb = 0.0;
+};
+
+ChildRun run_child(const std::string& name, const std::vector<std::string>& argv, const std::string& log,
+                   std::chrono::seconds timeout) {
+  ChildProcess child(name, argv, log);
+  const auto give_up = std::chrono::steady_clock::now() + timeout;
+  while (child.running()) {
+    if (std::chrono::steady_clock::now() > give_up) {
+      child.stop();
+      throw std::runtime_error(name + " did not finish within " + std::to_string(timeout.count()) + " s (see " + log + ")");
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return {child.exit_code(), child.peak_rss_mb()};
+}
+
+record::RunSummary read_summary(const std::string& path) {
+  record::RunSummary summary;
+  if (!google::protobuf::util::JsonStringToMessage(read_file(path), &summary).ok())
+    throw std::runtime_error("cannot read the run summary " + path);
+  return summary;
+}
+
+// resources.json of `fgctl run`: {"service": {"peak_rss_mb": x, "exit_code": c}, ...}.
+std::vector<std::pair<std::string, double>> read_resources(const std::string& path) {
+  google::protobuf::Struct resources;
+  if (!google::protobuf::util::JsonStringToMessage(read_file(path), &resources).ok())
+    throw std::runtime_error("cannot read " + path);
+  std::vector<std::pair<std::string, double>> rss;
+  for (const auto& [service, entry] : resources.fields())
+    rss.emplace_back(service, entry.struct_value().fields().at("peak_rss_mb").number_value());
+  std::sort(rss.begin(), rss.end());
+  return rss;
+}
+
+struct DdsRun {
+  std::string vendor, mode;
+  record::RunSummary summary;
+  std::vector<std::pair<std::string, double>> rss;  // per service
+  int exit_code = -1;
+};
+
+}  // namespace
+
+int bench_services(int argc, char** argv, int first) {
+  cli::Args args("fgctl bench services",
+                 "The four services over DDS beside the in-process loop: `fgctl sim` once, then `fgctl run`\n"
+                 "in lockstep for each vendor and once in real time, each as a child process. Reports what\n"
+                 "DDS adds to a control cycle (state written -> command written, p50, against the in-process\n"
+                 "step) and the peak RSS of every service and of the in-process run, against the goals of\n"
+                 "issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays on the built-in\n"
+                 "loopback-only configuration; run it in a private network namespace (scripts/results.sh does).",
+                 {{"scenario", "FILE", "scenario file", "deploy/scenarios/paper_fig3.textproto"},
+                  {"vendors", "LIST", "vendors of the lockstep runs, comma-separated", "cyclonedds,fastdds"},
+                  {"realtime-vendor", "NAME", "vendor of the real-time run (none: no real-time run)", "cyclonedds"},
+                  {"domain", "N", "DDS domain of the runs", "230"},
+                  {"out", "DIR", "output folder", "out/bench-services-<time>"},
+                  {"results", "FILE", "rewrite the services section of this page (docs/RESULTS.md)", ""},
+                  {"quiet", "", "no progress on stderr", ""}});
+  if (!args.parse(argc, argv, first)) return cli::kOk;
+  const std::string scenario = args.get("scenario");
+  if (!std::ifstream(scenario).good()) {
+    std::cerr << "fgctl bench services: cannot read the scenario '" << scenario << "'\n";
+    return cli::kBadInput;
+  }
+  std::vector<std::string> vendors;
+  {
+    std::stringstream list(args.get("vendors"));
+    for (std::string v; std::getline(list, v, ',');) {
+      if (v != "cyclonedds" && v != "fastdds")
+        throw cli::UsageError("--vendors: unknown vendor '" + v + "' (known: cyclonedds, fastdds)");
+      vendors.push_back(v);
+    }
+  }
+  const std::string realtime_vendor = args.get("realtime-vendor");
+  if (realtime_vendor != "none" && realtime_vendor != "cyclonedds" && realtime_vendor != "fastdds")
+    throw cli::UsageError("--realtime-vendor: unknown '" + realtime_vendor + "' (known: cyclonedds, fastdds, none)");
+  const int domain = args.get_int("domain");
+  if (domain < 0 || domain > 232) throw cli::UsageError("--domain: must be 0..232");
+  const std::string out_dir = args.has("out") ? args.get("out") : "out/bench-services-" + bench::now_stamp();
+  std::filesystem::create_directories(out_dir);
+  const bool quiet = args.has("quiet");
+  const std::string fgctl = self_path();
+  const int total = 1 + static_cast<int>(vendors.size()) + (realtime_vendor == "none" ? 0 : 1);
+  int done = 0;
+  auto progress = [&](const std::string& what) {
+    if (!quiet) std::cerr << "bench services: [" << ++done << "/" << total << "] " << what << '\n';
+  };
+
+  // The in-process loop: the reference step, and the memory of the whole loop in one process.
+  progress("fgctl sim (in process)");
+  const ChildRun sim = run_child("fgctl sim",
+                                 {fgctl, "sim", "--scenario", scenario, "--quiet", "--out", out_dir + "/sim"},
+                                 out_dir + "/sim.log", 600s);
+  if (sim.exit_code != 0 && sim.exit_code != 4) {
+    std::cerr << "fgctl bench services: fgctl sim exited with " << sim.exit_code << " (see " << out_dir << "/sim.log)\n";
+    return cli::kFailure;
+  }
+  const record::RunSummary in_process = read_summary(out_dir + "/sim/summary.json");
+
+  std::vector<DdsRun> runs;
+  auto dds_run = [&](const std::string& vendor, const std::string& mode) {
+    progress("fgctl run --mode " + mode + " --dds-vendor " + vendor);
+    DdsRun r;
+    r.vendor = vendor;
+    r.mode = mode;
+    const std::string dir = out_dir + "/run-" + mode + "-" + vendor;
+    const ChildRun child = run_child("fgctl run",
+                                     {fgctl, "run", "--scenario", scenario, "--mode", mode, "--dds-vendor", vendor,
+                                      "--domain", std::to_string(domain), "--quiet", "--no-figures", "--out", dir},
+                                     dir + ".log", 900s);
+    r.exit_code = child.exit_code;
+    if (r.exit_code != 0 && r.exit_code != 4)
+      throw std::runtime_error("fgctl run (" + mode + ", " + vendor + ") exited with " + std::to_string(r.exit_code) +
+                               " (see " + dir + ".log)");
+    r.summary = read_summary(dir + "/summary.json");
+    r.rss = read_resources(dir + "/resources.json");
+    runs.push_back(std::move(r));
+  };
+  try {
+    for (const auto& v : vendors) dds_run(v, "lockstep");
+    if (realtime_vendor != "none") dds_run(realtime_vendor, "realtime");
+  } catch (const std::exception& e) {
+    std::cerr << "fgctl bench services: " << e.what() << '\n';
+    return cli::kFailure;
+  }
+
+  const double step_p50 = in_process.timing_ms().total().p50();
+  std::ostringstream cycle;
+  cycle << "| run | steps | violations | state → command p50 / p99 / max [ms] | state delivery to the governor"
+           " (p50 difference) [ms] | governor step p50 [ms] | its NMPC solve p50 [ms] | its NMPC request → reply"
+           " overhead p50 [ms] | in-process step p50 [ms] | DDS adds (p50) [ms] | ÷ goal 0.3 ms |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  double worst_added = 0.0;
+  for (const auto& r : runs) {
+    const auto& latency = r.summary.timing_ms().command_latency();
+    const double added = latency.p50() - step_p50;
+    if (r.mode == "lockstep") worst_added = std::max(worst_added, added);
+    cycle << "| " << r.mode << ", " << r.vendor << " | " << r.summary.steps() << " | " << r.summary.safety().violations()
+          << " | " << fixed(latency.p50(), 3) << " / " << fixed(latency.p99(), 3) << " / " << fixed(latency.max(), 3)
+          << " | " << fixed(latency.p50() - r.summary.timing_ms().total().p50(), 3) << " | "
+          << fixed(r.summary.timing_ms().total().p50(), 3) << " | " << fixed(r.summary.timing_ms().nmpc().p50(), 3)
+          << " | " << fixed(r.summary.timing_ms().transport().p50(), 3) << " | " << fixed(step_p50, 3) << " | "
+          << fixed(added, 3) << " | " << fixed(added / kAddedCycleGoalMs, 2) << " |\n";
+  }
+
+  std::ostringstream memory;
+  memory << "| process | peak RSS [MB] | ÷ limit 50 MB |\n|---|---|---|\n";
+  memory << "| in process: `fgctl sim` (governor, NMPC and plant in one loop) | " << fixed(sim.peak_rss_mb, 1) << " | "
+         << fixed(sim.peak_rss_mb / kServiceRssLimitMb, 2) << " |\n";
+  double worst_rss = 0.0;
+  for (const auto& r : runs)
+    for (const auto& [service, mb] : r.rss) {
+      worst_rss = std::max(worst_rss, mb);
+      memory << "| " << service << " (" << r.mode << ", " << r.vendor << ") | " << fixed(mb, 1) << " | "
+             << fixed(mb / kServiceRssLimitMb, 2) << " |\n";
+    }
+
+  const bench::Machine machine = bench::this_machine();
+  std::ostringstream page;
+  page << "## The services over DDS: the added cycle time and the memory of each service\n\n"
+       << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
+       << "- machine: " << bench::describe(machine) << "; shared with other work, so times are noisy\n"
+       << "- scenario: `" << scenario << "`; `fgctl sim` once, then `fgctl run` (plant_sim, perception, governor and"
+          " nmpc as separate processes on loopback DDS) per vendor in lockstep, and once in real time\n"
+       << "- state → command: from the plant state's source time to the command's (both written by their"
+          " services on one clock): the governor's whole step over DDS, the NMPC request/reply included. DDS adds"
+          " = its p50 − the in-process step p50 (`fgctl sim`: governor and NMPC in one loop)\n"
+       << "- where it goes (from fg/governor/status of every step): the governor step runs from taking the state to"
+          " writing the command; within it, the NMPC solve is the nmpc service's own solver time and the request →"
+          " reply overhead is the governor's wait minus that (two DDS hops, the request's and the answer's"
+          " conversion and checks); state delivery is the state → command p50 minus the governor step p50\n"
+       << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss)\n\n"
+       << cycle.str() << "\n" << memory.str() << "\n"
+       << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
+       << "| DDS adds to the step, lockstep p50, worst vendor (issue #4) | " << fixed(worst_added, 3) << " ms | ≤ "
+       << kAddedCycleGoalMs << " ms | " << (worst_added <= kAddedCycleGoalMs ? "PASS" : "MISSED by " + fixed(worst_added - kAddedCycleGoalMs, 3) + " ms")
+       << " |\n"
+       << "| peak RSS, largest service (issue #8) | " << fixed(worst_rss, 1) << " MB | ≤ " << kServiceRssLimitMb
+       << " MB | " << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
+  bench::write_text_file(out_dir + "/services.md", page.str());
+  if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
+  std::cout << cycle.str() << "\n" << memory.str() << "\noutputs: " << out_dir << "/services.md"
+            << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
+  bool violated = in_process.safety().violations() > 0;
+  for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
+  return violated ? cli::kSafetyViolated : cli::kOk;
+}
+
+}  // namespace fg::fgctl
