@@ -462,6 +462,26 @@ int bench_table1(int argc, char** argv, int first) {
     notes << "- **Cost against the target r(k):** ERG & PSC " << fixed(columns.front().summary.cost().j_cum_cl_target(), 0)
           << ", " << join(target_costs, ", ") << ".\n";
   }
+  // Targets a column did not reach within the tolerance before the next one was requested.
+  std::vector<std::string> missed;
+  bool only_erg_missed = true;
+  for (const auto& c : columns)
+    for (const auto& t : c.summary.targets())
+      if (t.reached_at_s().has_null_value()) {
+        only_erg_missed = only_erg_missed && c.controller == "erg-psc";
+        missed.push_back(c.name + ": [" + fixed(t.r(0), 2) + ", " + fixed(t.r(1), 2) + "] (requested at " +
+                         fixed(t.requested_at_s(), 2) + " s), " + fixed(t.final_error_m(), 4) + " m from r* when the" +
+                         " next target came or the run ended");
+      }
+  if (!missed.empty()) {
+    notes << "- **Targets not reached within " << fixed(columns.front().summary.reach_tolerance_m(), 2)
+          << " m in time:** " << join(missed, "; ") << ".";
+    if (only_erg_missed)
+      notes << " Each scheme only ever moves v where its DSM allows; ERG & PSC's DSM runs from x(k) itself (no NMPC"
+               " segment in front of it), so it is the most cautious near the |ẏ| bound, where the DSM's check between"
+               " samples (inter_sample.h, beyond the paper) tightens it further: it still closes in, more slowly.";
+    notes << "\n";
+  }
   notes << "- **Absolute speed:** the paper's times are from an Intel Core i7-10710U with its SQP; ours use a"
            " Riccati-structured interior-point QP, fixed-size Eigen types and closed-form DSM terms, on the"
            " machine above. A ratio (paper ÷ ours) mixes machine and implementation.\n";
