@@ -32,6 +32,8 @@ namespace {
 constexpr double kTs = 0.05;             // the scenario's sample time
 constexpr double kReachTolerance = 0.05; // m, as the summary's
 constexpr int kFirstDomain = 180, kDomains = 53;
+constexpr int kLockstepDeadlineMs = 300;  // given to the NMPC per step in lockstep (a timeout costs wall-clock time only)
+constexpr int kRealTimeDeadlineMs = 15;   // fgctl run's real-time default, 0.3 Ts
 
 std::string shell_output(const std::string& command, int* exit_code) {
   std::string out;
@@ -146,8 +148,8 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
   t.mode = mode;
   t.seed = seed;
   t.scenario_path = scenario("tests/faults/fault_fig3");
-  // In lockstep the NMPC is given 300 ms per step (a timeout costs wall-clock time, not simulated time).
-  if (mode == "lockstep") t.flags += " --nmpc-deadline-ms 300";
+  const int deadline_ms = mode == "lockstep" ? kLockstepDeadlineMs : kRealTimeDeadlineMs;
+  if (mode == "lockstep") t.flags += " --nmpc-deadline-ms " + std::to_string(kLockstepDeadlineMs);
   const int count = 1 + pick(2);
   bool nmpc_injection = false;
   for (int i = 0; i < count; ++i) {
@@ -183,7 +185,7 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
         std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u", pick(10),
-                      mode == "lockstep" ? 400 : 45, seed % 100000);
+                      deadline_ms * 4 / 3, seed % 100000);  // up to 4/3 of the deadline: some answers late
         t.kinds.push_back("nmpc latency");
         break;
       case 6:
