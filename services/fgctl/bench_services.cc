@@ -26,13 +26,6 @@ using namespace std::chrono_literals;
 constexpr double kServiceRssLimitMb = 50.0;  // issue #8: each service <= 50 MB
 constexpr double kAddedCycleGoalMs = 0.3;    // issue #4: DDS adds <= 0.3 ms median per cycle
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::string self_path() {
   char exe[4096];
   const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
@@ -63,7 +56,7 @@ ChildRun run_child(const std::string& name, const std::vector<std::string>& argv
 
 record::RunSummary read_summary(const std::string& path) {
   record::RunSummary summary;
-  if (!google::protobuf::util::JsonStringToMessage(read_file(path), &summary).ok())
+  if (!google::protobuf::util::JsonStringToMessage(bench::read_text_file(path), &summary).ok())
     throw std::runtime_error("cannot read the run summary " + path);
   return summary;
 }
@@ -71,7 +64,7 @@ record::RunSummary read_summary(const std::string& path) {
 // resources.json of `fgctl run`: {"service": {"peak_rss_mb": x, "exit_code": c}, ...}.
 std::vector<std::pair<std::string, double>> read_resources(const std::string& path) {
   google::protobuf::Struct resources;
-  if (!google::protobuf::util::JsonStringToMessage(read_file(path), &resources).ok())
+  if (!google::protobuf::util::JsonStringToMessage(bench::read_text_file(path), &resources).ok())
     throw std::runtime_error("cannot read " + path);
   std::vector<std::pair<std::string, double>> rss;
   for (const auto& [service, entry] : resources.fields())

@@ -312,6 +312,13 @@ void write_text_file(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 long fallback_steps(const record::RunSummary& summary) {
   long steps = 0;
   for (const auto& [name, count] : summary.decisions())

@@ -85,6 +85,7 @@ void update_results_page(const std::string& path, const std::string& name, const
 std::string command_line(int argc, char** argv);
 
 void write_text_file(const std::string& path, const std::string& text);  // throws std::runtime_error
+std::string read_text_file(const std::string& path);                      // empty when it cannot be read
 
 // From a run summary: steps where the governor fell back (decisions "fallback_*"), targets reached,
 // and per target the time from its request to reaching r* (reach_tolerance_m), empty if never.
