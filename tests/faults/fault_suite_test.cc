@@ -53,6 +53,13 @@ std::string read_file(const std::string& path) {
   return s.str();
 }
 
+// The last `lines` lines of `text`.
+std::string tail(const std::string& text, int lines) {
+  std::size_t at = text.size();
+  for (int n = 0; n <= lines && at != std::string::npos && at > 0; ++n) at = text.rfind('\n', at - 1);
+  return at == std::string::npos ? text : text.substr(at + 1);
+}
+
 std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/" + name + ".textproto"; }
 
 struct Trial {
@@ -278,6 +285,7 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   // the command gap are timings on a shared 2-core machine: counted and reported, never asserted
   // (a 150 ms stall of the governor process before any fault was seen once).
   std::map<std::string, int> kinds;
+  std::vector<std::string> failures;  // reported after the table, so that the end of a long log names them
   long violations = 0, without_command_lockstep = 0, without_command_realtime = 0, fallback = 0, degraded = 0,
        reached = 0, failed_runs = 0, gaps_over = 0;
   double gap = 0.0;
@@ -293,14 +301,12 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
     reached += o.reached_final;
     gap = std::max(gap, o.max_command_gap_s);
     gaps_over += realtime_trial && o.max_command_gap_s > 1.5 * kTs;
-    EXPECT_TRUE(o.completed) << "trial " << trials[i].id << " (" << trials[i].flags << "): exit " << o.exit_code << "\n"
-                             << o.output;
-    EXPECT_EQ(o.violations, 0) << "trial " << trials[i].id << ": " << trials[i].flags;
-    if (!realtime_trial) {
-      EXPECT_EQ(o.steps_without_command, 0) << "trial " << trials[i].id << ": " << trials[i].flags;
-    }
-    EXPECT_TRUE(o.reached_final) << "trial " << trials[i].id << ": " << trials[i].flags << ", final error "
-                                 << o.final_error_m << " m";
+    const std::string trial = "trial " + std::to_string(trials[i].id) + " (" + trials[i].mode + "," + trials[i].flags + "): ";
+    if (!o.completed) failures.push_back(trial + "did not complete, exit " + std::to_string(o.exit_code) + "; its output ends\n" + tail(o.output, 8));
+    if (o.violations != 0) failures.push_back(trial + std::to_string(o.violations) + " constraint violations");
+    if (!realtime_trial && o.steps_without_command != 0)
+      failures.push_back(trial + std::to_string(o.steps_without_command) + " steps without a command");
+    if (!o.reached_final) failures.push_back(trial + "final r* not reached, final error " + std::to_string(o.final_error_m) + " m");
   }
   std::ostringstream table;
   table << "| figure | value |\n|---|---|\n";
@@ -323,7 +329,9 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   const std::string file = path ? path : std::string(FG_FAULT_TABLE_FILE);
   std::ofstream(file) << table.str();
   std::printf("table written to %s\n", file.c_str());
-  if (!HasFailure()) std::filesystem::remove_all(root);
+  for (const std::string& failure : failures) ADD_FAILURE() << failure;
+  if (failures.empty()) std::filesystem::remove_all(root);
+  else std::printf("%zu failure(s); the trials' outputs are kept in %s\n", failures.size(), root.c_str());
 }
 
 // The NMPC killed at t = 2 s and never restarted: collision-free; with the degraded mode every
