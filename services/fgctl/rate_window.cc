@@ -7,13 +7,18 @@ namespace fg::fgctl {
 
 RateWindow::RateWindow(int window) : window_(std::max(1, window)) {}
 
-void RateWindow::add(std::int64_t arrival_ns) {
-  if (started_) {
-    intervals_s_.push_back(static_cast<double>(arrival_ns - last_ns_) * 1e-9);
+void RateWindow::add(std::int64_t arrival_ns, std::int64_t written_ns) {
+  if (started_ && !caught_up_) {
+    caught_up_ = written_ns <= 0 || last_written_ns_ <= 0 ||
+                 2 * (arrival_ns - last_arrival_ns_) >= written_ns - last_written_ns_;
+  }
+  if (caught_up_) {
+    intervals_s_.push_back(static_cast<double>(arrival_ns - last_arrival_ns_) * 1e-9);
     if (static_cast<int>(intervals_s_.size()) > window_) intervals_s_.pop_front();
   }
   started_ = true;
-  last_ns_ = arrival_ns;
+  last_arrival_ns_ = arrival_ns;
+  last_written_ns_ = written_ns;
 }
 
 RateReport RateWindow::report() const {

@@ -38,8 +38,9 @@ class TypedTopicReader final : public TopicReader {
   dds::ReaderStatus status() const override { return reader_->status(); }
 
  private:
-  // A sample seen before (same writer, same source time): delivered twice, counted once. Seen with
-  // a Fast DDS reader of a Cyclone writer in real time: 25 "Hz" of a 20 Hz topic, pairs 4 µs apart.
+  // A sample seen before (same writer, same source time) is shown once, should a vendor hand one
+  // over twice. (The 25 "Hz" of a 20 Hz topic once blamed on that was a joining reader's resends:
+  // rate_window.h.)
   bool repeated(const dds::SampleInfo& info) {
     if (info.source_timestamp_ns <= 0) return false;
     auto [last, inserted] = last_source_ns_.try_emplace(info.writer, info.source_timestamp_ns);

@@ -194,7 +194,8 @@ int hz_verb(const CommandLine& line) {
   cli::Args args("fgctl topic hz TOPIC",
                  "The rate at which samples of an fg/ topic arrive here (1 / mean interval) and the jitter\n"
                  "of the intervals (min, max, standard deviation) over the last --window of them, printed\n"
-                 "every second like `ros2 topic hz`. Exit 1 when fewer than two samples arrived.",
+                 "every second like `ros2 topic hz`. What the reader is handed as it joins (a reliable writer's\n"
+                 "resends of what it wrote while matching) is not measured. Exit 1 when fewer than two samples arrived.",
                  with_dds_options({{"window", "N", "intervals in the window", "100"},
                                    {"duration", "S", "stop after S seconds and print the last report (default: no limit)", ""},
                                    {"json", "", "each report as one JSON object a line", ""}}));
@@ -214,7 +215,7 @@ int hz_verb(const CommandLine& line) {
   bool reported = false;
   while (!services::stop_requested() && !(bounded && Clock::now() >= until)) {
     record::Sample sample;
-    if (reader->next(&sample, std::chrono::milliseconds(20))) rates.add(sample.receive_time_ns());
+    if (reader->next(&sample, std::chrono::milliseconds(20))) rates.add(sample.receive_time_ns(), sample.source_time_ns());
     if (!bounded && Clock::now() >= next_report) {
       next_report += std::chrono::seconds(1);
       if (rates.report().intervals > 0) print_rate(topic.name, rates.report(), json);

@@ -1,0 +1,1 @@
+fg_unit_test(rate_window_test SOURCES rate_window_test.cc ${CMAKE_SOURCE_DIR}/services/fgctl/rate_window.cc)
