@@ -34,5 +34,11 @@ else
   awk -v back="$nmpc_back" -v up="$up" 'BEGIN { exit !(back - up <= 1.0) }' ||
     { echo "FAIL: NMPC commands again $(awk -v b="$nmpc_back" -v u="$up" 'BEGIN { print b - u }') s after the link came back (> 1 s)"; fail=1; }
 fi
+if [ "$fail" -ne 0 ]; then  # what the governor did from the cut on, for a log that keeps only this
+  echo "steps from the cut on (count, first t, command source, decision):"
+  awk -F, -v down="$down" 'NR > 1 && $2 >= down - 0.1 { printf "%s %s %s\n", $2, $15, $16 }' "$out/trajectory.csv" |
+    uniq -f 1 -c | head -n 40
+  tail -n 3 "$out"/logs/governor.log "$out"/logs/nmpc.log
+fi
 [ "$fail" -eq 0 ] && rm -rf "$out" || echo "outputs kept in $out"
 exit "$fail"
