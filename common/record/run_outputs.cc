@@ -4,9 +4,15 @@
 
 #include <cmath>
 #include <fstream>
+#include <regex>
 #include <stdexcept>
 
 namespace fg::record {
+
+std::string fallback_reason_key(const std::string& reason) {
+  static const std::regex number(R"(-?([1-9][0-9]*|0(?=\.))(\.[0-9]+)?(e[-+]?[0-9]+)?)");
+  return std::regex_replace(reason, number, "#");
+}
 
 Stats statistics(std::vector<double> samples) {
   Stats s;

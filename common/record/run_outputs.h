@@ -26,6 +26,11 @@ void fill_world(const config::LoadedScenario& scenario, WorldSummary* world);
 // Writes `summary` as JSON (proto field names) to path; throws std::runtime_error on I/O failure.
 void write_summary_json(const RunSummary& summary, const std::string& path);
 
+// The summary's key of a fallback reason: reasons that carry numbers (a DSM value, a deadline) are
+// counted under their text with each number but a bare 0 written as "#":
+// "candidate DSM -0.0123 < 0" -> "candidate DSM # < 0", "no NMPC solution within 15 ms" -> "... # ms".
+std::string fallback_reason_key(const std::string& reason);
+
 constexpr double kReachTolerance = 0.05;  // [m] a target counts as reached within this distance of r*
 
 template <class Model>
@@ -104,9 +109,7 @@ RunSummary summarize(const config::LoadedScenario& scenario, const control::Simu
     total.push_back(governor.back() + nmpc.back());
     (*s.mutable_decisions())[control::decision_name(step.record.decision)] += 1;
     if (step.record.source == control::CommandSource::kFallback) {
-      // Reasons that carry a number (a DSM value) are counted under their text before it.
-      const std::string& reason = step.record.reason;
-      (*s.mutable_fallback_reasons())[reason.substr(0, reason.find_first_of("0123456789-"))] += 1;
+      (*s.mutable_fallback_reasons())[fallback_reason_key(step.record.reason)] += 1;
     }
     iterations.push_back(step.record.solver_iterations);
   }
