@@ -8,6 +8,10 @@ namespace {
 
 // A request unanswered this long is written again.
 constexpr std::chrono::milliseconds kResendAfter(250);
+// An answer taken this recently proves the solver alive whatever its vendor says (the request/reply
+// lease, common/dds/qos.cc); without one, a solver reported not alive is awaited this long only.
+constexpr std::chrono::milliseconds kProofOfLife(500);
+constexpr std::chrono::milliseconds kProbeWindow(2);
 
 Reply not_solved(control::nmpc::SqpStatus status, std::string reason) {
   Reply r;
@@ -86,11 +90,13 @@ Reply DdsNmpcClient::solve(const Request& request) {
   const double budget_s =
       request.deadline == Clock::time_point::max() ? 1e9 : std::chrono::duration<double>(request.deadline - sent).count();
   if (budget_s <= 0.0) return not_solved(control::nmpc::SqpStatus::kDeadline, "no time left for the NMPC");
-  const dds::ReaderStatus before = solutions_->status();
-  if (before.matched_writers > 0 && before.alive_writers == 0) {
-    ++counters_.solver_not_alive;
-    return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (liveliness lost)");
-  }
+  const auto reported_dead = [&] {
+    const dds::ReaderStatus status = solutions_->status();
+    const bool heard = last_heard_ && Clock::now() - *last_heard_ < kProofOfLife;
+    return status.matched_writers > 0 && status.alive_writers == 0 && !heard;
+  };
+  bool probing = reported_dead();
+  Clock::time_point deadline = probing ? std::min(request.deadline, sent + kProbeWindow) : request.deadline;
   const std::uint64_t map_version = map_version_();
   const dds::NmpcRequest message = to_message(request, vehicle_id_, map_version, budget_s);
   requests_->write(message);
@@ -112,17 +118,20 @@ Reply DdsNmpcClient::solve(const Request& request) {
   dds::NmpcSolution answer;
   for (;;) {
     const auto now = Clock::now();
-    if (now >= request.deadline) {
+    if (now >= deadline) {
       if (answers > 0) return without_solution();
+      if (probing) {
+        ++counters_.solver_not_alive;
+        return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (liveliness lost)");
+      }
       ++counters_.timeouts;
       last_wait_seconds_ = std::chrono::duration<double>(now - sent).count();
       return not_solved(control::nmpc::SqpStatus::kDeadline,
                         "no NMPC solution within " + std::to_string(static_cast<long>(budget_s * 1e3)) + " ms");
     }
-    const auto left = request.deadline - now;
+    const auto left = deadline - now;
     if (!solutions_->take_within(answer, std::min<Clock::duration>(left, std::chrono::milliseconds(100)))) {
-      const dds::ReaderStatus status = solutions_->status();
-      if (status.matched_writers > 0 && status.alive_writers == 0) {
+      if (!probing && reported_dead()) {
         if (answers > 0) return without_solution();
         ++counters_.solver_not_alive;
         return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (liveliness lost)");
@@ -135,6 +144,11 @@ Reply DdsNmpcClient::solve(const Request& request) {
         ++counters_.resent;
       }
       continue;
+    }
+    last_heard_ = Clock::now();
+    if (probing) {  // proof of life, if only an older request's answer: wait as for a live solver
+      probing = false;
+      deadline = request.deadline;
     }
     if (last_answered_seq_ && answer.seq == *last_answered_seq_) {  // another replica, later than the first
       ++counters_.duplicates;

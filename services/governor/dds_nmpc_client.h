@@ -3,7 +3,9 @@
 // the request's deadline. Algorithm 1 calls it exactly as it calls the in-process client. Every
 // answer is validated before use (seq, finite, map version, ξ(0) = x(k), input bounds, constraints
 // along ξ, dynamics); the first valid answer to the current request wins, so several NMPC replicas
-// may answer at once. A dead solver is noticed by liveliness and not waited for.
+// may answer at once. A solver the vendor reports not alive (liveliness lost) is not waited for: it
+// is only probed, its request written and answers awaited briefly, since an answer is proof of life
+// sooner than the vendor's own liveliness comes back (after a cut link: up to 0.7 s later).
 #include "common/dds/participant.h"
 #include "common/geometry/obstacle_map.h"
 #include "services/common/control_stack.h"
@@ -25,7 +27,7 @@ struct NmpcClientCounters {
   std::uint64_t duplicates = 0;       // further answers to an already answered request (replicas), ignored
   std::uint64_t resent = 0;           // requests written again, unanswered after 250 ms
   std::uint64_t rejected = 0;         // answers that did not fit the request
-  std::uint64_t solver_not_alive = 0; // not waited for: no live solution writer
+  std::uint64_t solver_not_alive = 0; // not waited for: no live solution writer, only probed
 };
 
 // Tolerances of the validation of an answer against the request and the governor's map.
@@ -67,6 +69,7 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   std::function<std::uint64_t()> map_version_;
   SolutionTolerances tolerances_;
   std::optional<std::int64_t> last_answered_seq_;
+  std::optional<Clock::time_point> last_heard_;  // when the last answer of any seq was taken
   NmpcClientCounters counters_;
   double last_wait_seconds_ = 0.0;
   double last_solver_seconds_ = 0.0;

@@ -1,0 +1,154 @@
+// The governor's NMPC client over fake DDS endpoints: a solver its vendor reports not alive (as
+// after a cut link, before the vendor's liveliness comes back) is probed, and its answer is taken
+// as proof of life.
+#include "services/governor/dds_nmpc_client.h"
+
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+namespace fg::services {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+// A solver behind fake endpoints: each request is answered ("did not converge", a valid answer)
+// `answer_after` after it was written, unless it is held until released.
+struct FakeSolver {
+  std::mutex mutex;
+  std::deque<std::pair<Clock::time_point, dds::NmpcSolution>> answers;  // when due, what
+  std::optional<dds::NmpcSolution> held;
+  std::chrono::milliseconds answer_after{0};
+  bool hold_next = false;
+  bool vendor_says_alive = false;
+  int requests = 0;
+
+  void release() {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (held) answers.emplace_back(Clock::now(), *held);
+    held.reset();
+  }
+};
+
+class RequestWriter final : public dds::detail::WriterBackend {
+ public:
+  explicit RequestWriter(FakeSolver& solver) : solver_(&solver) {}
+  void write(const void* message) override {
+    const auto& request = *static_cast<const dds::NmpcRequest*>(message);
+    dds::NmpcSolution answer;
+    answer.vehicle_id = request.vehicle_id;
+    answer.seq = request.seq;
+    answer.status = dds::SolverStatus::kIterationLimit;
+    answer.reason = "did not converge";
+    answer.map_version = request.map_version;
+    std::lock_guard<std::mutex> lock(solver_->mutex);
+    ++solver_->requests;
+    if (solver_->hold_next) {
+      solver_->held = answer;
+      solver_->hold_next = false;
+    } else {
+      solver_->answers.emplace_back(Clock::now() + solver_->answer_after, answer);
+    }
+  }
+  dds::WriterStatus status() const override { return {}; }
+  bool wait_for_readers(int, std::chrono::nanoseconds) override { return true; }
+
+ private:
+  FakeSolver* solver_;
+};
+
+class SolutionReader final : public dds::detail::ReaderBackend {
+ public:
+  explicit SolutionReader(FakeSolver& solver) : solver_(&solver) {}
+  bool take(void* message, dds::SampleInfo*) override {
+    std::lock_guard<std::mutex> lock(solver_->mutex);
+    if (solver_->answers.empty() || solver_->answers.front().first > Clock::now()) return false;
+    *static_cast<dds::NmpcSolution*>(message) = solver_->answers.front().second;
+    solver_->answers.pop_front();
+    return true;
+  }
+  bool wait(std::chrono::nanoseconds timeout) override {
+    std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(timeout, 200us));
+    return true;
+  }
+  dds::ReaderStatus status() const override {
+    dds::ReaderStatus s;
+    s.matched_writers = 1;
+    s.alive_writers = solver_->vendor_says_alive ? 1 : 0;
+    return s;
+  }
+  bool wait_for_writers(int, std::chrono::nanoseconds) override { return true; }
+
+ private:
+  FakeSolver* solver_;
+};
+
+class DdsNmpcClientTest : public ::testing::Test {
+ protected:
+  Request request(std::int64_t seq, std::chrono::milliseconds budget) const {
+    Request r;
+    r.seq = seq;
+    r.x = Model::State::Zero();
+    r.v = Model::Reference::Zero();
+    r.warm_start.states.assign(6, Model::State::Zero());
+    r.warm_start.inputs.assign(5, Model::Input::Zero());
+    r.deadline = Clock::now() + budget;
+    return r;
+  }
+
+  model::PlanarQuadrotor plant_;
+  Model model_{plant_, 0.05, 1};
+  geometry::ObstacleMap map_{plant_.collision_radius()};
+  FakeSolver solver_;
+  dds::Writer<dds::NmpcRequest> requests_{std::make_unique<RequestWriter>(solver_)};
+  dds::Reader<dds::NmpcSolution> solutions_{std::make_unique<SolutionReader>(solver_)};
+  DdsNmpcClient client_{model_, requests_, solutions_, "uav0", map_, [] { return std::uint64_t{1}; }};
+};
+
+TEST_F(DdsNmpcClientTest, ASolverReportedAliveIsWaitedFor) {
+  solver_.vendor_says_alive = true;
+  solver_.answer_after = 20ms;
+  const Reply reply = client_.solve(request(1, 5000ms));
+  EXPECT_EQ(reply.reason, "did not converge");
+  EXPECT_EQ(client_.counters().solver_not_alive, 0u);
+}
+
+TEST_F(DdsNmpcClientTest, ASolverReportedNotAliveIsProbedAndItsAnswerTaken) {
+  const Reply reply = client_.solve(request(1, 5000ms));  // answers at once
+  EXPECT_EQ(reply.reason, "did not converge");
+  EXPECT_EQ(solver_.requests, 1);
+  EXPECT_EQ(client_.counters().solver_not_alive, 0u);
+}
+
+TEST_F(DdsNmpcClientTest, ASilentSolverReportedNotAliveIsNotWaitedFor) {
+  solver_.hold_next = true;
+  const Reply reply = client_.solve(request(1, 5000ms));
+  EXPECT_FALSE(reply.solved);
+  EXPECT_EQ(reply.reason, "the NMPC service is not alive (liveliness lost)");
+  EXPECT_EQ(solver_.requests, 1);  // the probe was written
+  EXPECT_EQ(client_.counters().solver_not_alive, 1u);
+  EXPECT_EQ(client_.counters().timeouts, 0u);
+}
+
+// The vendor still says not alive, but the answer to the last probe came in (late): the solver is
+// waited for as a live one, and this step's answer is taken.
+TEST_F(DdsNmpcClientTest, ALateAnswerToAProbeIsProofOfLife) {
+  solver_.hold_next = true;
+  EXPECT_EQ(client_.solve(request(1, 5000ms)).reason, "the NMPC service is not alive (liveliness lost)");
+  solver_.release();
+  solver_.answer_after = 20ms;  // later than a probe waits
+  const Reply reply = client_.solve(request(2, 5000ms));
+  EXPECT_EQ(reply.reason, "did not converge");
+  EXPECT_EQ(client_.counters().stale, 1u);
+  EXPECT_EQ(client_.counters().solver_not_alive, 1u);
+  // And the next step too, within the proof's lifetime.
+  EXPECT_EQ(client_.solve(request(3, 5000ms)).reason, "did not converge");
+}
+
+}  // namespace
+}  // namespace fg::services
