@@ -91,6 +91,10 @@ for s in "${services[@]}"; do
   ip -n "$ns" link set lo up
   ip -n "$ns" addr add "${address[$s]}/24" dev eth0
   ip -n "$ns" link set eth0 up
+  # ARP probes 100 ms apart, not the kernel's 1 s: an address a service sent to while its link was
+  # cut stays INCOMPLETE, and with 1 s between probes that alone held the NMPC's answers back for up
+  # to 1 s after the link came back (seen with both vendors).
+  ip netns exec "$ns" sysctl -qw net.ipv4.neigh.eth0.retrans_time_ms=100
 done
 
 # Each namespace's DDS configuration: the multi-host template with its own address and every other
