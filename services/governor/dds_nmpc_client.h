@@ -4,8 +4,8 @@
 // answer is validated before use (seq, finite, map version, ξ(0) = x(k), input bounds, constraints
 // along ξ, dynamics); the first valid answer to the current request wins, so several NMPC replicas
 // may answer at once. A solver the vendor reports not alive (liveliness lost) is not waited for: it
-// is only probed, its request written and answers awaited briefly, since an answer is proof of life
-// sooner than the vendor's own liveliness comes back (after a cut link: up to 0.7 s later).
+// is only probed, its request written and answers awaited briefly: an answer is proof of life, and
+// hand-back need not wait for the vendor's own liveliness to return.
 #include "common/dds/participant.h"
 #include "common/geometry/obstacle_map.h"
 #include "services/common/control_stack.h"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The multi-host harness (deploy/netns/fgnet.sh) with the nmpc namespace's link cut for 3 s in the
 # middle of the flight: the loop lives on (fallback steps, no constraint violation) and the governor
-# flies NMPC commands again within 1 s of the link coming back (issue #5's bound; 0.14-0.26 s seen).
+# flies NMPC commands again within 1 s of the link coming back (issue #5's bound; 0.04-0.20 s seen).
 # Exit 77 (skipped) where network namespaces are refused.
 #   link_cut_test.sh HARNESS BIN_DIR SCENARIO [VENDOR]
 set -euo pipefail
