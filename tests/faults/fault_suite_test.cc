@@ -79,6 +79,10 @@ struct Outcome {
   long steps = 0;
   long steps_without_command = 0;
   double max_command_gap_s = 0.0;  // real time: between successive commands, as the governor wrote them
+  // What the largest gap is made of: the plant's interval between the two states (its own timer)
+  // and the governor's step for the second (state taken → command written, its own clock).
+  double gap_state_interval_s = 0.0;
+  double gap_governor_step_s = 0.0;
   long fallback_steps = 0;         // POSS backup (Algorithm 1, lines 30-40)
   long degraded_steps = 0;         // the degraded mode's ERG+PSC
   long nmpc_steps = 0;
@@ -117,7 +121,8 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   }
   // The record: which steps got a command, and when the governor wrote each (its source time; the
   // recorder's take times would add the recorder's own polling to the gap).
-  std::map<long, long long> command_written;
+  std::map<long, long long> command_written, state_written;
+  std::map<long, double> governor_step_s;
   long last_state = -1;
   try {
     fg::record::RecordReader reader(dir + "/record.fgrec");
@@ -126,7 +131,12 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
       if (sample.has_control_command() && !command_written.count(sample.control_command().seq()))
         command_written[sample.control_command().seq()] =
             sample.source_time_ns() > 0 ? sample.source_time_ns() : sample.receive_time_ns();
-      if (sample.has_plant_state()) last_state = std::max<long>(last_state, sample.plant_state().seq());
+      if (sample.has_plant_state()) {
+        last_state = std::max<long>(last_state, sample.plant_state().seq());
+        state_written.emplace(sample.plant_state().seq(), sample.source_time_ns());
+      }
+      if (sample.has_governor_status())
+        governor_step_s.emplace(sample.governor_status().seq(), sample.governor_status().total_time_s());
     }
   } catch (const std::exception&) {
     return o;
@@ -138,8 +148,16 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   if (at == std::string::npos) o.steps_without_command = last_state + 1;
   else o.steps_without_command = std::stol(plant_log.substr(plant_log.rfind(' ', at - 1) + 1));
   if (t.mode == "realtime")
-    for (auto it = command_written.begin(); it != command_written.end() && std::next(it) != command_written.end(); ++it)
-      o.max_command_gap_s = std::max(o.max_command_gap_s, 1e-9 * static_cast<double>(std::next(it)->second - it->second));
+    for (auto it = command_written.begin(); it != command_written.end() && std::next(it) != command_written.end(); ++it) {
+      const double gap = 1e-9 * static_cast<double>(std::next(it)->second - it->second);
+      if (gap <= o.max_command_gap_s) continue;
+      o.max_command_gap_s = gap;
+      const long k = std::next(it)->first;
+      o.gap_state_interval_s = state_written.count(k) && state_written.count(it->first)
+                                   ? 1e-9 * static_cast<double>(state_written[k] - state_written[it->first])
+                                   : 0.0;
+      o.gap_governor_step_s = governor_step_s.count(k) ? governor_step_s[k] : 0.0;
+    }
   o.completed = o.exit_code == 0 || o.exit_code == 4;
   return o;
 }
@@ -229,10 +247,11 @@ std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string
     for (std::size_t i; (i = next++) < trials.size();) {
       outcomes[i] = run_trial(trials[i], root + "/trial" + std::to_string(trials[i].id));
       std::lock_guard<std::mutex> lock(print);
-      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s fallback %ld degraded %ld "
+      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f) fallback %ld degraded %ld "
                   "final r* %s (%.3f m):%s\n",
                   trials[i].id, trials[i].mode.c_str(), trials[i].seed, outcomes[i].exit_code, outcomes[i].violations,
-                  outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].fallback_steps,
+                  outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].gap_state_interval_s,
+                  outcomes[i].gap_governor_step_s, outcomes[i].fallback_steps,
                   outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
                   outcomes[i].final_error_m, trials[i].flags.c_str());
       std::fflush(stdout);
@@ -288,7 +307,7 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   std::vector<std::string> failures;  // reported after the table, so that the end of a long log names them
   long violations = 0, without_command_lockstep = 0, without_command_realtime = 0, fallback = 0, degraded = 0,
        reached = 0, failed_runs = 0, gaps_over = 0;
-  double gap = 0.0;
+  double gap = 0.0, gap_state_interval = 0.0, gap_governor_step = 0.0;
   for (std::size_t i = 0; i < trials.size(); ++i) {
     for (const auto& k : trials[i].kinds) ++kinds[k];
     const Outcome& o = outcomes[i];
@@ -299,7 +318,11 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
     fallback += o.fallback_steps;
     degraded += o.degraded_steps;
     reached += o.reached_final;
-    gap = std::max(gap, o.max_command_gap_s);
+    if (o.max_command_gap_s > gap) {
+      gap = o.max_command_gap_s;
+      gap_state_interval = o.gap_state_interval_s;
+      gap_governor_step = o.gap_governor_step_s;
+    }
     gaps_over += realtime_trial && o.max_command_gap_s > 1.5 * kTs;
     const std::string trial = "trial " + std::to_string(trials[i].id) + " (" + trials[i].mode + "," + trials[i].flags + "): ";
     if (!o.completed) failures.push_back(trial + "did not complete, exit " + std::to_string(o.exit_code) + "; its output ends\n" + tail(o.output, 8));
@@ -320,6 +343,9 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
         << " |\n";
   table << "| max command gap, real time (between the governor's writes) | " << gap * 1e3 << " ms (1.5 Ts = "
         << 1.5 * kTs * 1e3 << " ms) |\n";
+  table << "| the largest gap's plant state interval / governor step (state taken → command written) | "
+        << gap_state_interval * 1e3 << " ms / " << gap_governor_step * 1e3 << " ms (Ts = " << kTs * 1e3
+        << " ms, NMPC deadline " << kRealTimeDeadlineMs << " ms) |\n";
   table << "| real-time trials with a gap over 1.5 Ts | " << gaps_over << " of " << realtime << " |\n";
   table << "| fallback steps (POSS) | " << fallback << " |\n";
   table << "| degraded-mode steps (ERG+PSC) | " << degraded << " |\n";
