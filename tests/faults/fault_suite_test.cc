@@ -7,6 +7,7 @@
 // <build>/tests/faults/fault_table.md), from where tests/faults/update_docs.sh copies it into docs/FAULTS.md.
 #include "common/record/topic_record.h"
 #include "idl/run_summary.pb.h"
+#include "tests/support/fgctl_process.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
@@ -22,7 +23,6 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 #include <vector>
@@ -35,23 +35,7 @@ constexpr int kFirstDomain = 180, kDomains = 53;
 constexpr int kLockstepDeadlineMs = 300;  // given to the NMPC per step in lockstep (a timeout costs wall-clock time only)
 constexpr int kRealTimeDeadlineMs = 15;   // fgctl run's real-time default, 0.3 Ts
 
-std::string shell_output(const std::string& command, int* exit_code) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return "popen failed";
-  char buffer[4096];
-  while (const std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) out.append(buffer, n);
-  const int status = pclose(pipe);
-  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using fg::testing::read_file;
 
 // The last `lines` lines of `text`.
 std::string tail(const std::string& text, int lines) {
@@ -93,11 +77,13 @@ struct Outcome {
 Outcome run_trial(const Trial& t, const std::string& dir) {
   Outcome o;
   const int domain = kFirstDomain + t.id % kDomains;
-  const std::string command = std::string(FG_NETNS_RUN) + " " + FG_FGCTL + " run --quiet --no-figures --json --mode " +
-                              t.mode + " --domain " + std::to_string(domain) + " --scenario " + t.scenario_path +
-                              " --out " + dir + " --timeout-s 240 " + t.flags + " > " + dir + ".stdout";
+  const std::string args = std::string(FG_FGCTL) + " run --quiet --no-figures --json --mode " + t.mode +
+                           " --domain " + std::to_string(domain) + " --scenario " + t.scenario_path + " --out " + dir +
+                           " --timeout-s 240 " + t.flags + " > " + dir + ".stdout";
   std::filesystem::create_directories(std::filesystem::path(dir).parent_path());
-  o.output = shell_output(command, &o.exit_code);
+  const fg::testing::ProcessResult run = fg::testing::run_fgctl(FG_NETNS_RUN, args);
+  o.exit_code = run.exit_code;
+  o.output = run.output;
   fg::record::RunSummary summary;
   if (!google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary).ok()) return o;
   o.violations = summary.safety().violations();
