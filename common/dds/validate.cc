@@ -10,6 +10,27 @@ namespace {
 constexpr double kQuaternionTolerance = 1e-6;
 constexpr std::size_t kMinPolytopeVertices = 3;
 
+// A field's path ("obstacles[3].center[1]"), spelled out only when a check on it fails: a valid
+// sample costs no string. It refers to its parent, so it lives no longer than the expression that
+// names it.
+class Field {
+ public:
+  Field(const char* name) : name_(name) {}  // NOLINT(google-explicit-constructor): a top-level field
+  Field(const Field& parent, const char* member) : parent_(&parent), name_(member) {}
+  Field(const Field& parent, std::size_t index) : parent_(&parent), index_(index) {}
+
+  std::string str() const {
+    std::string head = parent_ != nullptr ? parent_->str() : std::string();
+    if (name_ == nullptr) return head + "[" + std::to_string(index_) + "]";
+    return head.empty() ? std::string(name_) : head + "." + name_;
+  }
+
+ private:
+  const Field* parent_ = nullptr;
+  const char* name_ = nullptr;  // null: an element of the parent, at index_
+  std::size_t index_ = 0;
+};
+
 // Collects the first violation; every check after it is a no-op.
 class Check {
  public:
@@ -17,51 +38,49 @@ class Check {
 
   bool ok() const { return ok_; }
 
-  void fail(const std::string& field, const std::string& problem) {
+  void fail(const Field& field, const std::string& problem) {
     if (!ok_) return;
     ok_ = false;
-    if (why_ != nullptr) *why_ = field + ": " + problem;
-  }
-  void require(bool condition, const std::string& field, const std::string& problem) {
-    if (!condition) fail(field, problem);
+    if (why_ != nullptr) *why_ = field.str() + ": " + problem;
   }
 
-  void finite(double value, const std::string& field) {
+  void finite(double value, const Field& field) {
     if (!std::isfinite(value)) fail(field, "not finite (" + std::to_string(value) + ")");
   }
-  void not_nan(double value, const std::string& field) {
+  void not_nan(double value, const Field& field) {
     if (std::isnan(value)) fail(field, "NaN");
   }
-  void finite_non_negative(double value, const std::string& field) {
+  void finite_non_negative(double value, const Field& field) {
     finite(value, field);
-    require(!(value < 0.0), field, "negative (" + std::to_string(value) + ")");
+    if (value < 0.0) fail(field, "negative (" + std::to_string(value) + ")");
   }
   template <class Container>
-  void all_finite(const Container& values, const std::string& field) {
-    for (std::size_t i = 0; i < values.size() && ok_; ++i) finite(values[i], field + "[" + std::to_string(i) + "]");
+  void all_finite(const Container& values, const Field& field) {
+    for (std::size_t i = 0; i < values.size() && ok_; ++i) finite(values[i], Field(field, i));
   }
-  void non_negative(long long value, const std::string& field) {
-    require(value >= 0, field, "negative (" + std::to_string(value) + ")");
+  void non_negative(long long value, const Field& field) {
+    if (value < 0) fail(field, "negative (" + std::to_string(value) + ")");
   }
-  void in_range(long long value, long long low, long long high, const std::string& field) {
-    require(value >= low && value <= high, field,
-            std::to_string(value) + " outside " + std::to_string(low) + ".." + std::to_string(high));
+  void in_range(long long value, long long low, long long high, const Field& field) {
+    if (value < low || value > high)
+      fail(field, std::to_string(value) + " outside " + std::to_string(low) + ".." + std::to_string(high));
   }
-  void at_most(std::size_t size, int bound, const std::string& field) {
-    require(size <= static_cast<std::size_t>(bound), field,
-            "size " + std::to_string(size) + " exceeds its bound " + std::to_string(bound));
+  void at_most(std::size_t size, int bound, const Field& field) {
+    if (size > static_cast<std::size_t>(bound))
+      fail(field, "size " + std::to_string(size) + " exceeds its bound " + std::to_string(bound));
   }
-  void size_is(std::size_t size, long long expected, const std::string& field, const std::string& rule) {
-    require(static_cast<long long>(size) == expected, field,
-            "size " + std::to_string(size) + ", expected " + rule + " = " + std::to_string(expected));
+  void size_is(std::size_t size, long long expected, const Field& field, const char* rule) {
+    if (static_cast<long long>(size) != expected)
+      fail(field, "size " + std::to_string(size) + ", expected " + rule + " = " + std::to_string(expected));
   }
   template <class E>
-  void enumerator(E value, const std::string& field) {
+  void enumerator(E value, const Field& field) {
     const auto raw = static_cast<std::int64_t>(value);
-    require(enum_from_wire<E>(raw).has_value(), field,
-            "enum value " + std::to_string(raw) + " is no enumerator (0.." + std::to_string(EnumCount<E>::value - 1) + ")");
+    if (!enum_from_wire<E>(raw).has_value())
+      fail(field, "enum value " + std::to_string(raw) + " is no enumerator (0.." +
+                      std::to_string(EnumCount<E>::value - 1) + ")");
   }
-  void text(const std::string& value, int bound, const std::string& field) {
+  void text(const std::string& value, int bound, const Field& field) {
     at_most(value.size(), bound, field);
     for (const char c : value) {
       if (c == '\0') {
@@ -71,7 +90,7 @@ class Check {
     }
   }
   void vehicle_id(const std::string& value) {
-    require(!value.empty(), "vehicle_id", "empty");
+    if (value.empty()) fail("vehicle_id", "empty");
     text(value, bounds::kMaxVehicleId, "vehicle_id");
     for (const char c : value) {
       const auto u = static_cast<unsigned char>(c);
@@ -96,7 +115,7 @@ void check_dims(Check& c, std::int32_t horizon, std::int32_t state_dim, std::int
 // Flat stage-major trajectories of N + 1 states and N inputs.
 void check_trajectories(Check& c, std::int32_t horizon, std::int32_t state_dim, std::int32_t input_dim,
                         const std::vector<double>& states, const std::vector<double>& inputs,
-                        const std::string& states_field, const std::string& inputs_field) {
+                        const char* states_field, const char* inputs_field) {
   c.at_most(states.size(), bounds::kMaxTrajStates, states_field);
   c.at_most(inputs.size(), bounds::kMaxTrajInputs, inputs_field);
   if (!c.ok()) return;
@@ -106,51 +125,48 @@ void check_trajectories(Check& c, std::int32_t horizon, std::int32_t state_dim, 
   c.all_finite(inputs, inputs_field);
 }
 
-void check_dsm(Check& c, const DsmParts& dsm, const std::string& field) {
-  c.not_nan(dsm.value, field + ".value");
-  c.not_nan(dsm.trajectory, field + ".trajectory");
-  c.not_nan(dsm.terminal_energy, field + ".terminal_energy");
-  c.not_nan(dsm.obstacles, field + ".obstacles");
-  c.not_nan(dsm.energy, field + ".energy");
-  c.not_nan(dsm.energy_max, field + ".energy_max");
-  c.non_negative(dsm.critical_step, field + ".critical_step");
+void check_dsm(Check& c, const DsmParts& dsm, const Field& field) {
+  c.not_nan(dsm.value, Field(field, "value"));
+  c.not_nan(dsm.trajectory, Field(field, "trajectory"));
+  c.not_nan(dsm.terminal_energy, Field(field, "terminal_energy"));
+  c.not_nan(dsm.obstacles, Field(field, "obstacles"));
+  c.not_nan(dsm.energy, Field(field, "energy"));
+  c.not_nan(dsm.energy_max, Field(field, "energy_max"));
+  c.non_negative(dsm.critical_step, Field(field, "critical_step"));
 }
 
-bool check_obstacle(Check& c, const Obstacle& o, const std::string& field) {
-  c.enumerator(o.kind, field + ".kind");
-  c.all_finite(o.center, field + ".center");
-  c.finite(o.radius, field + ".radius");
-  c.all_finite(o.extent, field + ".extent");
-  c.all_finite(o.orientation, field + ".orientation");
-  c.at_most(o.vertices.size(), bounds::kMaxVertices, field + ".vertices");
-  for (std::size_t i = 0; i < o.vertices.size() && c.ok(); ++i) {
-    c.all_finite(o.vertices[i], field + ".vertices[" + std::to_string(i) + "]");
-  }
+bool check_obstacle(Check& c, const Obstacle& o, const Field& field) {
+  c.enumerator(o.kind, Field(field, "kind"));
+  c.all_finite(o.center, Field(field, "center"));
+  c.finite(o.radius, Field(field, "radius"));
+  c.all_finite(o.extent, Field(field, "extent"));
+  c.all_finite(o.orientation, Field(field, "orientation"));
+  const Field vertices(field, "vertices");
+  c.at_most(o.vertices.size(), bounds::kMaxVertices, vertices);
+  for (std::size_t i = 0; i < o.vertices.size() && c.ok(); ++i) c.all_finite(o.vertices[i], Field(vertices, i));
   if (!c.ok()) return false;
   const auto& q = o.orientation;
   const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  c.require(std::abs(norm - 1.0) <= kQuaternionTolerance, field + ".orientation",
-            "not a unit quaternion (norm " + std::to_string(norm) + ")");
+  if (std::abs(norm - 1.0) > kQuaternionTolerance)
+    c.fail(Field(field, "orientation"), "not a unit quaternion (norm " + std::to_string(norm) + ")");
   const bool positive_extent = o.extent[0] > 0.0 && o.extent[1] > 0.0 && o.extent[2] > 0.0;
   switch (o.kind) {
     case ShapeKind::kSphere:
-      c.require(o.radius > 0.0, field + ".radius", "a sphere needs a positive radius");
+      if (!(o.radius > 0.0)) c.fail(Field(field, "radius"), "a sphere needs a positive radius");
       break;
     case ShapeKind::kEllipsoid:
-      c.require(positive_extent, field + ".extent", "an ellipsoid needs positive semi-axes");
+      if (!positive_extent) c.fail(Field(field, "extent"), "an ellipsoid needs positive semi-axes");
       break;
     case ShapeKind::kBox:
-      c.require(positive_extent, field + ".extent", "a box needs positive side lengths");
+      if (!positive_extent) c.fail(Field(field, "extent"), "a box needs positive side lengths");
       break;
     case ShapeKind::kConvexPolytope:
-      c.require(o.vertices.size() >= kMinPolytopeVertices, field + ".vertices",
-                "a convex polytope needs at least " + std::to_string(kMinPolytopeVertices) + " vertices, got " +
-                    std::to_string(o.vertices.size()));
+      if (o.vertices.size() < kMinPolytopeVertices)
+        c.fail(vertices, "a convex polytope needs at least " + std::to_string(kMinPolytopeVertices) +
+                             " vertices, got " + std::to_string(o.vertices.size()));
       break;
   }
-  if (o.kind != ShapeKind::kConvexPolytope) {
-    c.require(o.vertices.empty(), field + ".vertices", "only a convex polytope has vertices");
-  }
+  if (o.kind != ShapeKind::kConvexPolytope && !o.vertices.empty()) c.fail(vertices, "only a convex polytope has vertices");
   return c.ok();
 }
 
@@ -161,7 +177,7 @@ bool validate(const PlantState& msg, std::string* why) {
   c.vehicle_id(msg.vehicle_id);
   c.non_negative(msg.seq, "seq");
   c.finite(msg.sim_time_s, "sim_time_s");
-  c.require(!msg.x.empty(), "x", "empty");
+  if (msg.x.empty()) c.fail("x", "empty");
   c.at_most(msg.x.size(), bounds::kMaxStateDim, "x");
   c.at_most(msg.u_applied.size(), bounds::kMaxInputDim, "u_applied");
   c.all_finite(msg.x, "x");
@@ -173,7 +189,7 @@ bool validate(const ControlCommand& msg, std::string* why) {
   Check c(why);
   c.vehicle_id(msg.vehicle_id);
   c.non_negative(msg.seq, "seq");
-  c.require(!msg.u.empty(), "u", "empty");
+  if (msg.u.empty()) c.fail("u", "empty");
   c.at_most(msg.u.size(), bounds::kMaxInputDim, "u");
   c.all_finite(msg.u, "u");
   c.all_finite(msg.v, "v");
@@ -200,9 +216,8 @@ bool validate(const ObstacleMap& msg, std::string* why) {
   c.vehicle_id(msg.vehicle_id);
   c.finite_non_negative(msg.vehicle_radius, "vehicle_radius");
   c.at_most(msg.obstacles.size(), bounds::kMaxObstacles, "obstacles");
-  for (std::size_t i = 0; i < msg.obstacles.size() && c.ok(); ++i) {
-    check_obstacle(c, msg.obstacles[i], "obstacles[" + std::to_string(i) + "]");
-  }
+  const Field obstacles("obstacles");
+  for (std::size_t i = 0; i < msg.obstacles.size() && c.ok(); ++i) check_obstacle(c, msg.obstacles[i], Field(obstacles, i));
   return c.ok();
 }
 
@@ -218,7 +233,7 @@ bool validate(const NmpcRequest& msg, std::string* why) {
   check_trajectories(c, msg.horizon, msg.state_dim, msg.input_dim, msg.warm_states, msg.warm_inputs, "warm_states",
                      "warm_inputs");
   c.finite(msg.deadline_s, "deadline_s");
-  c.require(!(msg.deadline_s <= 0.0), "deadline_s", "not positive (" + std::to_string(msg.deadline_s) + ")");
+  if (msg.deadline_s <= 0.0) c.fail("deadline_s", "not positive (" + std::to_string(msg.deadline_s) + ")");
   return c.ok();
 }
 
@@ -274,7 +289,8 @@ bool validate(const SafetyStatus& msg, std::string* why) {
   c.non_negative(msg.seq, "seq");
   c.finite(msg.sim_time_s, "sim_time_s");
   c.not_nan(msg.min_clearance_m, "min_clearance_m");
-  c.require(msg.nearest_obstacle >= -1, "nearest_obstacle", "below -1 (" + std::to_string(msg.nearest_obstacle) + ")");
+  if (msg.nearest_obstacle < -1)
+    c.fail("nearest_obstacle", "below -1 (" + std::to_string(msg.nearest_obstacle) + ")");
   return c.ok();
 }
 

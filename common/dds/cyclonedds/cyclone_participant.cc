@@ -23,6 +23,11 @@ void check(dds_return_t rc, const std::string& what) {
   if (rc < 0) throw DdsError("Cyclone DDS: " + what + " failed: " + dds_strretcode(rc));
 }
 
+// The same for the calls of every sample and status poll: the message is put together only on failure.
+void check(dds_return_t rc, const char* what, const std::string& topic) {
+  if (rc < 0) check(rc, std::string(what) + " " + topic);
+}
+
 dds_entity_t checked_entity(dds_entity_t entity, const std::string& what) {
   check(entity, what);
   return entity;
@@ -101,7 +106,7 @@ class CycloneWriter final : public detail::WriterBackend {
     std::lock_guard<std::mutex> lock(mutex_);
     typename Wire<T>::C wire{};
     Wire<T>::to_wire(sample, &wire, &scratch_);
-    check(dds_write(writer_, &wire), "writing on " + topic_name_);
+    check(dds_write(writer_, &wire), "writing on", topic_name_);
     ++written_;
   }
 
@@ -110,9 +115,9 @@ class CycloneWriter final : public detail::WriterBackend {
     dds_publication_matched_status_t matched{};
     dds_offered_deadline_missed_status_t deadline{};
     dds_liveliness_lost_status_t liveliness{};
-    check(dds_get_publication_matched_status(writer_, &matched), "reading the matched status of " + topic_name_);
-    check(dds_get_offered_deadline_missed_status(writer_, &deadline), "reading the deadline status of " + topic_name_);
-    check(dds_get_liveliness_lost_status(writer_, &liveliness), "reading the liveliness status of " + topic_name_);
+    check(dds_get_publication_matched_status(writer_, &matched), "reading the matched status of", topic_name_);
+    check(dds_get_offered_deadline_missed_status(writer_, &deadline), "reading the deadline status of", topic_name_);
+    check(dds_get_liveliness_lost_status(writer_, &liveliness), "reading the liveliness status of", topic_name_);
     out.matched_readers = static_cast<int>(matched.current_count);
     out.written = written_.load();
     out.deadline_missed = deadline.total_count;
@@ -175,7 +180,7 @@ class CycloneReader final : public detail::ReaderBackend {
       void* loan[1] = {nullptr};
       dds_sample_info_t sample_info[1];
       const dds_return_t n = dds_take(reader_, loan, sample_info, 1, 1);
-      check(n, "taking from " + topic_name_);
+      check(n, "taking from", topic_name_);
       if (n == 0) return false;
       const bool accepted = sample_info[0].valid_data && accept(*static_cast<const typename Wire<T>::C*>(loan[0]), out);
       const dds_instance_handle_t publication = sample_info[0].publication_handle;
@@ -196,7 +201,7 @@ class CycloneReader final : public detail::ReaderBackend {
 
   bool wait(std::chrono::nanoseconds timeout) override {
     const dds_return_t n = dds_waitset_wait(waitset_, nullptr, 0, static_cast<dds_duration_t>(timeout.count()));
-    check(n, "waiting on " + topic_name_);
+    check(n, "waiting on", topic_name_);
     return n > 0;
   }
 
@@ -205,10 +210,9 @@ class CycloneReader final : public detail::ReaderBackend {
     dds_subscription_matched_status_t matched{};
     dds_requested_deadline_missed_status_t deadline{};
     dds_sample_lost_status_t lost{};
-    check(dds_get_subscription_matched_status(reader_, &matched), "reading the matched status of " + topic_name_);
-    check(dds_get_requested_deadline_missed_status(reader_, &deadline),
-          "reading the deadline status of " + topic_name_);
-    check(dds_get_sample_lost_status(reader_, &lost), "reading the sample-lost status of " + topic_name_);
+    check(dds_get_subscription_matched_status(reader_, &matched), "reading the matched status of", topic_name_);
+    check(dds_get_requested_deadline_missed_status(reader_, &deadline), "reading the deadline status of", topic_name_);
+    check(dds_get_sample_lost_status(reader_, &lost), "reading the sample-lost status of", topic_name_);
     out.matched_writers = static_cast<int>(matched.current_count);
     out.alive_writers = liveliness_->alive.load();
     out.deadline_missed = deadline.total_count;

@@ -124,6 +124,9 @@ TEST(DdsValidate, ObstacleMap) {
   m.obstacles[3].vertices.resize(bounds::kMaxVertices + 1);
   EXPECT_NE(rejection(m).find("obstacles[3].vertices: size 65 exceeds its bound 64"), std::string::npos);
   m = sample<ObstacleMap>();
+  m.obstacles[3].vertices[2][1] = kNaN;
+  EXPECT_NE(rejection(m).find("obstacles[3].vertices[2][1]: not finite"), std::string::npos);
+  m = sample<ObstacleMap>();
   m.obstacles[0].vertices.push_back({0.0, 0.0, 0.0});
   EXPECT_NE(rejection(m).find("only a convex polytope has vertices"), std::string::npos);
   m = testing::large_obstacle_map(bounds::kMaxObstacles + 1);
