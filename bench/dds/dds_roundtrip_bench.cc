@@ -1,23 +1,35 @@
-// Request -> reply round trip through the vendor-neutral API: a requester writes fg/nmpc/request
-// (N = 5, planar quadrotor sizes), an echo thread on another participant answers each request with
-// fg/nmpc/solution of the same seq, the requester waits for it. One case per vendor pair
-// (requester vendor / echo vendor). Run it confined to loopback: bench/dds/run_dds_bench.sh.
+// Request -> reply round trip through the vendor-neutral API, between two processes as ddsperf's
+// ping and pong are: the benchmark writes fg/nmpc/request (N = 5, planar quadrotor sizes), the
+// dds_echo process beside it answers with fg/nmpc/solution of the same seq, the benchmark waits for
+// it. One case per vendor pair (requester / echo) and pace: back to back, 1 kHz (about the rate of
+// a lockstep run's hops) and 50 Hz (a hop every 20 ms, as in real time), where waking a sleeping
+// thread dominates. Each case reports the p50 and p90 of its round trips. Run it confined to
+// loopback, beside ddsperf at the same paces: bench/dds/run_dds_bench.sh.
 #include "common/dds/participant.h"
 
 #include <benchmark/benchmark.h>
 
-#include <atomic>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <string>
 #include <thread>
+#include <vector>
+
+extern char** environ;
 
 namespace fg::dds {
 namespace {
 
-using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
 
 constexpr int kHorizon = 5;
 constexpr int kStateDim = 6;
 constexpr int kInputDim = 2;
-constexpr int kBenchDomain = 200;  // + pair index; tests use domains below 200
+constexpr int kBenchDomain = 200;  // + case index; tests use domains below 200
 
 NmpcRequest request_sample() {
   NmpcRequest r;
@@ -32,59 +44,51 @@ NmpcRequest request_sample() {
   return r;
 }
 
-// Answers every request with a solution of the same seq until stopped.
-class Echo {
+// dds_echo, from the folder of this binary, for the life of one case.
+class EchoProcess {
  public:
-  Echo(Vendor vendor, int domain_id) {
-    ParticipantConfig config;
-    config.vendor = vendor;
-    config.domain_id = domain_id;
-    config.name = "bench-echo";
-    participant_ = Participant::create(config);
-    requests_ = participant_->reader<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply);
-    solutions_ = participant_->writer<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply);
-    thread_ = std::thread([this] { run(); });
-  }
-  ~Echo() {
-    stop_ = true;
-    thread_.join();
-  }
-  Echo(const Echo&) = delete;
-  Echo& operator=(const Echo&) = delete;
-
- private:
-  void run() {
-    NmpcRequest request;
-    NmpcSolution solution;
-    solution.vehicle_id = "bench";
-    solution.status = SolverStatus::kConverged;
-    solution.solved = true;
-    solution.horizon = kHorizon;
-    solution.state_dim = kStateDim;
-    solution.input_dim = kInputDim;
-    while (!stop_) {
-      if (!requests_->take_within(request, milliseconds(50))) continue;
-      solution.seq = request.seq;
-      solution.states = request.warm_states;
-      solution.inputs = request.warm_inputs;
-      solutions_->write(solution);
+  EchoProcess(Vendor vendor, int domain_id) {
+    std::string self(4096, '\0');
+    const ssize_t n = ::readlink("/proc/self/exe", self.data(), self.size());
+    self.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    std::string path = self.substr(0, self.rfind('/') + 1) + "dds_echo";
+    std::string vendor_arg = vendor_name(vendor), domain_arg = std::to_string(domain_id), limit_arg = "120";
+    char* argv[] = {path.data(), vendor_arg.data(), domain_arg.data(), limit_arg.data(), nullptr};
+    if (::posix_spawn(&pid_, path.c_str(), nullptr, nullptr, argv, environ) != 0) {
+      pid_ = -1;
+      throw DdsError("could not start " + path);
     }
   }
+  ~EchoProcess() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+  EchoProcess(const EchoProcess&) = delete;
+  EchoProcess& operator=(const EchoProcess&) = delete;
 
-  std::unique_ptr<Participant> participant_;
-  std::unique_ptr<Reader<NmpcRequest>> requests_;
-  std::unique_ptr<Writer<NmpcSolution>> solutions_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+ private:
+  pid_t pid_ = -1;
 };
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
 
 void BM_RequestReply(benchmark::State& state) {
   const auto requester_vendor = static_cast<Vendor>(state.range(0));
   const auto echo_vendor = static_cast<Vendor>(state.range(1));
-  const int domain_id = kBenchDomain + static_cast<int>(state.range(0)) * 2 + static_cast<int>(state.range(1));
-  state.SetLabel(std::string(vendor_name(requester_vendor)) + "->" + vendor_name(echo_vendor));
+  const int rate_hz = static_cast<int>(state.range(2));
+  static int cases = 0;
+  const int domain_id = kBenchDomain + cases++;
+  state.SetLabel(std::string(vendor_name(requester_vendor)) + "->" + vendor_name(echo_vendor) +
+                 (rate_hz > 0 ? " at " + std::to_string(rate_hz) + " Hz" : " back to back"));
   try {
-    Echo echo(echo_vendor, domain_id);
+    EchoProcess echo(echo_vendor, domain_id);
     ParticipantConfig config;
     config.vendor = requester_vendor;
     config.domain_id = domain_id;
@@ -94,12 +98,32 @@ void BM_RequestReply(benchmark::State& state) {
     auto requests = participant->writer<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply);
     if (!requests->wait_for_readers(1, std::chrono::seconds(15)) ||
         !solutions->wait_for_writers(1, std::chrono::seconds(15))) {
-      state.SkipWithError("the echo participant was not discovered within 15 s");
+      state.SkipWithError("the echo process was not discovered within 15 s");
       return;
     }
     NmpcRequest request = request_sample();
     NmpcSolution reply;
+    // Volatile request/reply: a request written before the far end has matched this writer is lost
+    // to it (across vendors the two sides match at different times), so the first is written again
+    // until it is answered, as the governor does.
+    bool warmed = false;
+    for (int attempt = 0; attempt < 150 && !warmed; ++attempt) {
+      requests->write(request);
+      while (!warmed && solutions->take_within(reply, std::chrono::milliseconds(100))) warmed = reply.seq == request.seq;
+    }
+    if (!warmed) {
+      state.SkipWithError("the echo process did not answer within 15 s");
+      return;
+    }
+    std::vector<double> round_trips_us;
+    const auto period = rate_hz > 0 ? std::chrono::nanoseconds(1000000000 / rate_hz) : std::chrono::nanoseconds(0);
+    auto next = Clock::now();
     for (auto _ : state) {
+      if (rate_hz > 0) {
+        next += period;
+        std::this_thread::sleep_until(next);
+      }
+      const auto sent = Clock::now();
       ++request.seq;
       requests->write(request);
       bool answered = false;
@@ -109,11 +133,16 @@ void BM_RequestReply(benchmark::State& state) {
           break;
         }
       }
+      const double seconds = std::chrono::duration<double>(Clock::now() - sent).count();
       if (!answered) {
         state.SkipWithError("no reply within 2 s");
         break;
       }
+      state.SetIterationTime(seconds);
+      round_trips_us.push_back(seconds * 1e6);
     }
+    state.counters["p50_us"] = percentile(round_trips_us, 0.5);
+    state.counters["p90_us"] = percentile(round_trips_us, 0.9);
   } catch (const DdsError& e) {
     state.SkipWithError(e.what());
   }
@@ -122,13 +151,33 @@ void BM_RequestReply(benchmark::State& state) {
 constexpr int kCyclone = static_cast<int>(Vendor::kCycloneDds);
 constexpr int kFast = static_cast<int>(Vendor::kFastDds);
 
+void vendor_pairs(benchmark::internal::Benchmark* b, int rate_hz) {
+  for (const auto& [requester, echo] : {std::pair{kCyclone, kCyclone}, {kFast, kFast}, {kCyclone, kFast}, {kFast, kCyclone}})
+    b->Args({requester, echo, rate_hz});
+}
+
 BENCHMARK(BM_RequestReply)
-    ->ArgNames({"requester", "echo"})
-    ->Args({kCyclone, kCyclone})
-    ->Args({kFast, kFast})
-    ->Args({kCyclone, kFast})
-    ->Args({kFast, kCyclone})
-    ->UseRealTime()
+    ->Name("BM_RequestReply/back_to_back")
+    ->ArgNames({"requester", "echo", "hz"})
+    ->Apply([](benchmark::internal::Benchmark* b) { vendor_pairs(b, 0); })
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+
+// Two seconds of round trips at 1 kHz, five at 50 Hz.
+BENCHMARK(BM_RequestReply)
+    ->Name("BM_RequestReply/paced_1kHz")
+    ->ArgNames({"requester", "echo", "hz"})
+    ->Apply([](benchmark::internal::Benchmark* b) { vendor_pairs(b, 1000); })
+    ->Iterations(2000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_RequestReply)
+    ->Name("BM_RequestReply/paced_50Hz")
+    ->ArgNames({"requester", "echo", "hz"})
+    ->Apply([](benchmark::internal::Benchmark* b) { vendor_pairs(b, 50); })
+    ->Iterations(250)
+    ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

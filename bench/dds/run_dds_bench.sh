@@ -1,26 +1,117 @@
 #!/bin/sh
-# Runs the DDS round-trip benchmark and, for comparison, Cyclone DDS's ddsperf ping/pong, both
-# confined to loopback: inside a private network namespace (tests/netns_run.sh) and with the
-# loopback-only configuration (CYCLONEDDS_URI for ddsperf). Bounded: ddsperf runs DURATION seconds.
-#   bench/dds/run_dds_bench.sh [DURATION_S]   (from the repository root, after scripts/build.sh)
+# Request -> reply through fgnmpc's DDS API beside Cyclone DDS's own ddsperf ping/pong, like for
+# like: two processes, samples of about the same size (400 bytes), a waitset on each side (our API's
+# way of waiting; ddsperf's default, a listener, is shown too) and the same paces: back to back,
+# 1 kHz (about a lockstep run's) and 50 Hz (every hop wakes a sleeping process, as in real time).
+# Everything runs inside one private network namespace (tests/netns_run.sh) with the loopback-only
+# configuration, and is bounded: each ddsperf case runs DURATION seconds.
+#   bench/dds/run_dds_bench.sh [--results FILE] [DURATION_S]
+# (from the repository root, after scripts/build.sh). --results rewrites the "dds" section of FILE
+# (docs/RESULTS.md) between its <!-- bench:dds --> markers, or appends it.
 set -eu
 cd "$(dirname "$0")/../.."
-duration="${1:-5}"
-export CYCLONEDDS_URI="file://$PWD/deploy/dds/cyclonedds-loopback.xml"
-echo "== fgnmpc request/reply through the API (median of 5 repetitions)"
-tests/netns_run.sh build/bench/dds_roundtrip_bench --benchmark_repetitions=5 \
-  --benchmark_report_aggregates_only=true --benchmark_min_time=1
-if ! command -v ddsperf >/dev/null 2>&1; then
-  echo "ddsperf not installed (cyclonedds-tools); skipping the comparison" >&2
+results=""
+if [ "${1:-}" = "--help" ]; then
+  sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
-echo "== Cyclone ddsperf ping/pong on loopback, ${duration} s (round trip; full rate, then 50 Hz)"
-tests/netns_run.sh sh -c "
-  ddsperf -D $((duration + 2)) pong >/dev/null 2>&1 &
-  sleep 1
-  ddsperf -D $duration ping 2>&1 | tail -3
-  wait
-  ddsperf -D $((duration + 2)) pong >/dev/null 2>&1 &
-  sleep 1
-  ddsperf -D $duration ping 50Hz 2>&1 | tail -3
-  wait"
+if [ "${1:-}" = "--results" ]; then
+  [ $# -ge 2 ] || { echo "run_dds_bench: --results needs a file" >&2; exit 2; }
+  results=$2
+  shift 2
+  [ -f "$results" ] || { echo "run_dds_bench: no results page '$results'" >&2; exit 2; }
+fi
+duration="${1:-4}"
+case "$duration" in '' | *[!0-9]* | 0) echo "run_dds_bench: DURATION_S must be a positive whole number of seconds" >&2; exit 2 ;; esac
+[ -x build/bench/dds_roundtrip_bench ] || { echo "run_dds_bench: build/bench/dds_roundtrip_bench missing: run scripts/build.sh" >&2; exit 1; }
+command -v ddsperf >/dev/null 2>&1 || { echo "run_dds_bench: ddsperf not installed (Debian: cyclonedds-tools)" >&2; exit 1; }
+export CYCLONEDDS_URI="file://$PWD/deploy/dds/cyclonedds-loopback.xml"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+
+# Pace by pace, the API's cases and then ddsperf's, so that both see the machine in the same state.
+: >"$out/api.txt"
+: >"$out/ddsperf.txt"
+: >"$out/vendor.txt"
+for pace in full 1000Hz 50Hz; do
+  case $pace in full) filter=back_to_back; rate= ;; 1000Hz) filter=paced_1kHz; rate=1000Hz ;; 50Hz) filter=paced_50Hz; rate=50Hz ;; esac
+  echo "run_dds_bench: $pace: the API's request/reply (4 vendor pairs), Cyclone's C API alone, then ddsperf (waitset, listener; $duration s each)" >&2
+  tests/netns_run.sh build/bench/dds_roundtrip_bench --benchmark_min_time=1 --benchmark_filter="/$filter/" \
+    >>"$out/api.txt" 2>"$out/api.err" || { cat "$out/api.err" >&2; exit 1; }
+  case $pace in full) hz=0; count=5000 ;; 1000Hz) hz=1000; count=2000 ;; 50Hz) hz=50; count=250 ;; esac
+  tests/netns_run.sh sh -c "
+    build/bench/cyclone_pingpong pong 199 120 & pong=\$!
+    echo \"$pace \$(build/bench/cyclone_pingpong ping 199 $hz $count | sed 's/.*p50_us=\([0-9.]*\).*/\1/')\"
+    kill \$pong; wait \$pong 2>/dev/null || true" >>"$out/vendor.txt"
+  tests/netns_run.sh sh -c "
+    for mode in waitset listener; do
+      ddsperf -D $((duration + 2)) pong \$mode >/dev/null 2>&1 &
+      sleep 1
+      half=\$(ddsperf -D $duration ping $rate size 400 \$mode 2>&1 | grep ' 50% ' | tail -1 | sed 's/.* 50% \([0-9.]*\)us.*/\1/')
+      echo \"$pace \$mode \$half\"
+      wait
+    done" >>"$out/ddsperf.txt"
+done
+
+# ours: "<pace> <pair> <p50 round trip us>"; ddsperf prints half the round trip ((now - the ping's
+# source time) / 2 in its source), so its round trip is twice what it prints.
+awk '/manual_time/ && /->/ {
+       pace = /back to back/ ? "full" : (/1000 Hz/ ? "1000Hz" : "50Hz")
+       for (i = 1; i <= NF; ++i) {
+         if ($i ~ /^p50_us=/) { p50 = $i; sub("p50_us=", "", p50) }
+         if ($i ~ /->/) pair = $i
+       }
+       print pace, pair, p50
+     }' "$out/api.txt" >"$out/ours.txt"
+ours() { awk -v p="$1" -v q="$2" '$1 == p && $2 == q { printf "%.1f", $3 }' "$out/ours.txt"; }
+vendor() { awk -v p="$1" '$1 == p && $2 != "" { printf "%.1f", $2 }' "$out/vendor.txt"; }
+perf_rt() { awk -v p="$1" -v m="$2" '$1 == p && $2 == m && $3 != "" { printf "%.1f", 2 * $3 }' "$out/ddsperf.txt"; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a > 0 && b > 0) printf "%.2f", a / b; else printf "–" }'; }
+
+section="$out/section.md"
+{
+  echo "## DDS request → reply through the API, beside Cyclone's ddsperf"
+  echo
+  echo "- command: \`bench/dds/run_dds_bench.sh${results:+ --results $results} $duration\` (generated $(date -u '+%Y-%m-%d %H:%M') UTC)"
+  echo "- machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores, Linux $(uname -r); shared with other work, so times are noisy"
+  echo "- how: \`build/bench/dds_roundtrip_bench\` writes fg/nmpc/request (N = 5; about 400 bytes) through the API and waits for the fg/nmpc/solution of the same seq from \`dds_echo\`, a second process; each case's p50 over 2,000 round trips at 1 kHz, 250 at 50 Hz, or about a second of back-to-back ones. Cyclone's \`ddsperf ping\`/\`pong\` run the same way with 400-byte samples. Both in one private network namespace, loopback only"
+  echo "- the vendor's own round trip for our messages: \`build/bench/cyclone_pingpong\`, the same request and answer through Cyclone's C API alone, idlc's C types of idl/fg_msgs.idl and the request/reply QoS, a waitset on a read condition on each side as our backend has: what the API adds is the ratio of the two. \`ddsperf\` uses its own types and QoS and a thread per reader; it is shown as the vendor's tool reports it"
+  echo "- ddsperf prints half the round trip (its source divides now − the ping's source time by 2): the round trips below are twice what it prints"
+  echo "- pace: back to back; 1 kHz, about a lockstep run's (one hop every ~0.2 ms); 50 Hz, where every hop wakes a sleeping process, as in real time"
+  echo
+  echo "| pace | API round trip, Cyclone pair [µs] | Cyclone's C API alone, same messages and QoS [µs] | API ÷ C API | ddsperf round trip, waitset [µs] | ddsperf round trip, listener [µs] | API, Fast DDS pair [µs] | API, Cyclone → Fast DDS [µs] | API, Fast DDS → Cyclone [µs] |"
+  echo "|---|---|---|---|---|---|---|---|---|"
+  worst=0
+  for pace in full 1000Hz 50Hz; do
+    c=$(ours "$pace" "cyclonedds->cyclonedds"); v=$(vendor "$pace")
+    r=$(ratio "$c" "$v")
+    worst=$(awk -v a="$worst" -v b="$r" 'BEGIN { print (b != "–" && b + 0 > a + 0) ? b : a }')
+    label=$pace; [ "$pace" = full ] && label="back to back"; [ "$pace" = 1000Hz ] && label="1 kHz"; [ "$pace" = 50Hz ] && label="50 Hz"
+    echo "| $label | ${c:-–} | ${v:-–} | $r | $(perf_rt "$pace" waitset) | $(perf_rt "$pace" listener) | $(ours "$pace" "fastdds->fastdds") | $(ours "$pace" "cyclonedds->fastdds") | $(ours "$pace" "fastdds->cyclonedds") |"
+  done
+  w1=$(perf_rt 1000Hz waitset); l1=$(perf_rt 1000Hz listener); w50=$(perf_rt 50Hz waitset); l50=$(perf_rt 50Hz listener)
+  echo
+  echo "| goal | ours | limit | verdict |"
+  echo "|---|---|---|---|"
+  echo "| the API's round trip ÷ the vendor's own for the same messages and QoS (Cyclone, worst pace; issue #4) | $worst | ≤ 1.20 | $(awk -v a="$worst" 'BEGIN { print (a > 0 && a <= 1.2) ? "PASS" : "MISSED" }') |"
+  echo
+  echo "A state → command → state cycle is four such hops (state, NMPC request, NMPC answer, command), two round trips. The vendor's own two round trips on this machine, before any work of ours: at 1 kHz $(awk -v w="$w1" -v l="$l1" 'BEGIN { printf "%.3f ms with waitsets, %.3f ms with listeners", 2 * w / 1000, 2 * l / 1000 }'); at 50 Hz $(awk -v w="$w50" -v l="$l50" 'BEGIN { printf "%.3f ms with waitsets, %.3f ms with listeners", 2 * w / 1000, 2 * l / 1000 }'). The services section above sets what DDS adds to the cycle against the goal of 0.3 ms."
+} >"$section"
+
+cat "$out/api.txt"
+echo
+cat "$section"
+if [ -n "$results" ]; then
+  begin='<!-- bench:dds -->'
+  end='<!-- /bench:dds -->'
+  if grep -qF "$begin" "$results"; then
+    awk -v b="$begin" -v e="$end" -v f="$section" '
+      $0 == b { print; while ((getline line < f) > 0) print line; skip = 1; next }
+      $0 == e { skip = 0 }
+      !skip { print }' "$results" >"$out/page.md"
+  else
+    { cat "$results"; echo; echo "$begin"; cat "$section"; echo "$end"; } >"$out/page.md"
+  fi
+  cp "$out/page.md" "$results"
+  echo "run_dds_bench: wrote the dds section of $results" >&2
+fi
