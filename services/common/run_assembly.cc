@@ -82,7 +82,7 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
   const Model model(plant, scenario.governor.sample_time, scenario.model_substeps);
   record::RunSummary s = record::summarize<Model>(scenario, run, model, scenario.make_map(), controller, horizon, mode);
   s.mutable_vendor()->set_string_value(vendor);
-  std::vector<double> total, solver, transport, latency;
+  std::vector<double> total, solver, transport, latency, cycle;
   for (const auto& step : run.steps) {
     const auto status = statuses_.find(step.k);
     if (status != statuses_.end()) {
@@ -97,12 +97,17 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
     if (state != state_times_.end() && command != command_times_.end() && state->second.source_ns > 0 &&
         command->second.source_ns > 0)
       latency.push_back(1e-6 * static_cast<double>(command->second.source_ns - state->second.source_ns));
+    const auto next_state = state_times_.find(step.k + 1);
+    if (mode == "lockstep" && state != state_times_.end() && next_state != state_times_.end() &&
+        state->second.source_ns > 0 && next_state->second.source_ns > 0)
+      cycle.push_back(1e-6 * static_cast<double>(next_state->second.source_ns - state->second.source_ns));
   }
   auto* timing = s.mutable_timing_ms();
   *timing->mutable_total() = record::statistics(total);
   *timing->mutable_nmpc() = record::statistics(solver);
   *timing->mutable_transport() = record::statistics(transport);
   *timing->mutable_command_latency() = record::statistics(latency);
+  if (!cycle.empty()) *timing->mutable_cycle() = record::statistics(cycle);
   return s;
 }
 

@@ -86,7 +86,7 @@ int bench_services(int argc, char** argv, int first) {
   cli::Args args("fgctl bench services",
                  "The four services over DDS beside the in-process loop: `fgctl sim` once, then `fgctl run`\n"
                  "in lockstep for each vendor and once in real time, each as a child process. Reports what\n"
-                 "DDS adds to a control cycle (state written -> command written, p50, against the in-process\n"
+                 "DDS adds to a control cycle (state k written -> state k+1 written in lockstep, p50, against the in-process\n"
                  "step) and the peak RSS of every service and of the in-process run, against the goals of\n"
                  "issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays on the built-in\n"
                  "loopback-only configuration; run it in a private network namespace (scripts/results.sh does).",
@@ -167,21 +167,30 @@ int bench_services(int argc, char** argv, int first) {
 
   const double step_p50 = in_process.timing_ms().total().p50();
   std::ostringstream cycle;
-  cycle << "| run | steps | violations | state → command p50 / p99 / max [ms] | state delivery to the governor"
-           " (p50 difference) [ms] | governor step p50 [ms] | its NMPC solve p50 [ms] | its NMPC request → reply"
-           " overhead p50 [ms] | in-process step p50 [ms] | DDS adds (p50) [ms] | ÷ goal 0.3 ms |\n"
-           "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  cycle << "| run | steps | violations | state → command p50 / p99 / max [ms] | state → command → state (the cycle)"
+           " p50 / p99 [ms] | state delivery to the governor (p50 difference) [ms] | governor step p50 [ms] | its NMPC"
+           " solve p50 [ms] | its NMPC request → reply overhead p50 [ms] | in-process step p50 [ms] | DDS adds to"
+           " the cycle (p50) [ms] | ÷ goal 0.3 ms |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   double worst_added = 0.0;
   for (const auto& r : runs) {
-    const auto& latency = r.summary.timing_ms().command_latency();
-    const double added = latency.p50() - step_p50;
-    if (r.mode == "lockstep") worst_added = std::max(worst_added, added);
+    const auto& timing = r.summary.timing_ms();
+    const auto& latency = timing.command_latency();
     cycle << "| " << r.mode << ", " << r.vendor << " | " << r.summary.steps() << " | " << r.summary.safety().violations()
           << " | " << fixed(latency.p50(), 3) << " / " << fixed(latency.p99(), 3) << " / " << fixed(latency.max(), 3)
-          << " | " << fixed(latency.p50() - r.summary.timing_ms().total().p50(), 3) << " | "
-          << fixed(r.summary.timing_ms().total().p50(), 3) << " | " << fixed(r.summary.timing_ms().nmpc().p50(), 3)
-          << " | " << fixed(r.summary.timing_ms().transport().p50(), 3) << " | " << fixed(step_p50, 3) << " | "
-          << fixed(added, 3) << " | " << fixed(added / kAddedCycleGoalMs, 2) << " |\n";
+          << " | ";
+    if (timing.has_cycle()) cycle << fixed(timing.cycle().p50(), 3) << " / " << fixed(timing.cycle().p99(), 3);
+    else cycle << "– (the plant's timer)";
+    cycle << " | " << fixed(latency.p50() - timing.total().p50(), 3) << " | " << fixed(timing.total().p50(), 3) << " | "
+          << fixed(timing.nmpc().p50(), 3) << " | " << fixed(timing.transport().p50(), 3) << " | " << fixed(step_p50, 3)
+          << " | ";
+    if (timing.has_cycle()) {
+      const double added = timing.cycle().p50() - step_p50;
+      worst_added = std::max(worst_added, added);
+      cycle << fixed(added, 3) << " | " << fixed(added / kAddedCycleGoalMs, 2) << " |\n";
+    } else {
+      cycle << "– | – |\n";
+    }
   }
 
   std::ostringstream memory;
@@ -204,8 +213,11 @@ int bench_services(int argc, char** argv, int first) {
        << "- scenario: `" << scenario << "`; `fgctl sim` once, then `fgctl run` (plant_sim, perception, governor and"
           " nmpc as separate processes on loopback DDS) per vendor in lockstep, and once in real time\n"
        << "- state → command: from the plant state's source time to the command's (both written by their"
-          " services on one clock): the governor's whole step over DDS, the NMPC request/reply included. DDS adds"
-          " = its p50 − the in-process step p50 (`fgctl sim`: governor and NMPC in one loop)\n"
+          " services on one clock): the governor's whole step over DDS, three hops (state, NMPC request, NMPC"
+          " answer). The cycle: from state k's source time to state k + 1's, in lockstep, where the plant steps"
+          " once command k has come: four hops, and the plant's integration (20 RK4 substeps, counted against DDS"
+          " here). DDS adds = the cycle's p50 − the in-process step p50 (`fgctl sim`: governor and NMPC in one"
+          " loop). What the vendor's own transport takes for those hops on this machine: the DDS section below\n"
        << "- where it goes (from fg/governor/status of every step): the governor step runs from taking the state to"
           " writing the command; within it, the NMPC solve is the nmpc service's own solver time and the request →"
           " reply overhead is the governor's wait minus that (two DDS hops, the request's and the answer's"
@@ -213,7 +225,7 @@ int bench_services(int argc, char** argv, int first) {
        << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss)\n\n"
        << cycle.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
-       << "| DDS adds to the step, lockstep p50, worst vendor (issue #4) | " << fixed(worst_added, 3) << " ms | ≤ "
+       << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | " << fixed(worst_added, 3) << " ms | ≤ "
        << kAddedCycleGoalMs << " ms | " << (worst_added <= kAddedCycleGoalMs ? "PASS" : "MISSED by " + fixed(worst_added - kAddedCycleGoalMs, 3) + " ms")
        << " |\n"
        << "| peak RSS, largest service (issue #8) | " << fixed(worst_rss, 1) << " MB | ≤ " << kServiceRssLimitMb

@@ -105,6 +105,11 @@ TEST_P(LockstepRun, EqualsInProcessTrajectoryAndReportReproducesSummary) {
   ASSERT_EQ(r.exit_code, 0) << r.output << read_file(dir + "/logs/governor.log") << read_file(dir + "/logs/nmpc.log");
   const auto summary = read_summary(dir);
   EXPECT_EQ(summary.mode(), "lockstep");
+  // The cycle (state k -> state k+1) holds command k's delivery and the plant's step on top of the
+  // state -> command latency, so it is the longer of the two.
+  ASSERT_TRUE(summary.timing_ms().has_cycle());
+  ASSERT_TRUE(summary.timing_ms().has_command_latency());
+  EXPECT_GT(summary.timing_ms().cycle().p50(), summary.timing_ms().command_latency().p50());
   // Each service's peak RSS, from the kernel at its exit.
   const std::string resources = read_file(dir + "/resources.json");
   for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
@@ -180,6 +185,7 @@ TEST(FgctlRun, RealTimeModeCompletesAndReportsLatency) {
   EXPECT_EQ(s.safety().violations(), 0);
   ASSERT_TRUE(s.timing_ms().has_command_latency());
   EXPECT_GT(s.timing_ms().command_latency().p50(), 0.0);
+  EXPECT_FALSE(s.timing_ms().has_cycle()) << "in real time the plant's timer sets the cycle";
   std::filesystem::remove_all(dir);
 }
 
@@ -194,6 +200,8 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   const std::string text = fg::testing::read_file(page);
   EXPECT_NE(text.find("<!-- bench:services -->"), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds | 501 | 0 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("DDS adds to the state → command → state cycle, lockstep p50"), std::string::npos) << text;
+  EXPECT_NE(text.find("<!-- bench:dds -->"), std::string::npos) << "the DDS section's place is kept";
   for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
     EXPECT_NE(text.find(std::string("| ") + service + " (lockstep, cyclonedds) | "), std::string::npos) << service;
   const auto rss_at = text.find("| in process: `fgctl sim`");
