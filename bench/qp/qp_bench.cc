@@ -122,6 +122,6 @@ void BM_FixedIterations(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ColdSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_WarmSolve)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_FixedIterations)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ColdSolve)->Arg(5)->Arg(10)->Arg(15)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WarmSolve)->Arg(5)->Arg(10)->Arg(15)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FixedIterations)->Arg(5)->Arg(10)->Arg(15)->Arg(20)->Arg(40)->Arg(60)->Unit(benchmark::kMicrosecond);
