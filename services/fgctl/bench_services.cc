@@ -86,10 +86,11 @@ int bench_services(int argc, char** argv, int first) {
   cli::Args args("fgctl bench services",
                  "The four services over DDS beside the in-process loop: `fgctl sim` once, then `fgctl run`\n"
                  "in lockstep for each vendor and once in real time, each as a child process. Reports what\n"
-                 "DDS adds to a control cycle (state k written -> state k+1 written in lockstep, p50, against the in-process\n"
-                 "step) and the peak RSS of every service and of the in-process run, against the goals of\n"
-                 "issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays on the built-in\n"
-                 "loopback-only configuration; run it in a private network namespace (scripts/results.sh does).",
+                 "DDS adds to the control cycle (state k written -> state k+1 written in lockstep, p50,\n"
+                 "against the in-process step) and the peak RSS of every service and of the in-process run,\n"
+                 "against the goals of issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays\n"
+                 "on the built-in loopback-only configuration; run it in a private network namespace\n"
+                 "(scripts/results.sh does).",
                  {{"scenario", "FILE", "scenario file", "deploy/scenarios/paper_fig3.textproto"},
                   {"vendors", "LIST", "vendors of the lockstep runs, comma-separated", "cyclonedds,fastdds"},
                   {"realtime-vendor", "NAME", "vendor of the real-time run (none: no real-time run)", "cyclonedds"},
@@ -225,7 +226,8 @@ int bench_services(int argc, char** argv, int first) {
        << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss)\n\n"
        << cycle.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
-       << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | " << fixed(worst_added, 3) << " ms | ≤ "
+       << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "
+       << fixed(worst_added, 3) << " ms | ≤ "
        << kAddedCycleGoalMs << " ms | " << (worst_added <= kAddedCycleGoalMs ? "PASS" : "MISSED by " + fixed(worst_added - kAddedCycleGoalMs, 3) + " ms")
        << " |\n"
        << "| peak RSS, largest service (issue #8) | " << fixed(worst_rss, 1) << " MB | ≤ " << kServiceRssLimitMb
