@@ -29,20 +29,31 @@ export CYCLONEDDS_URI="file://$PWD/deploy/dds/cyclonedds-loopback.xml"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-# Pace by pace, the API's cases and then ddsperf's, so that both see the machine in the same state.
+# Pace by pace, so that all see the machine in the same state: the API's cases, the C API twice,
+# the API's Cyclone pair again (A B B A: a drift of the machine's load cancels out of the two
+# means), then ddsperf.
 : >"$out/api.txt"
 : >"$out/ddsperf.txt"
 : >"$out/vendor.txt"
-for pace in full 1000Hz 50Hz; do
-  case $pace in full) filter=back_to_back; rate= ;; 1000Hz) filter=paced_1kHz; rate=1000Hz ;; 50Hz) filter=paced_50Hz; rate=50Hz ;; esac
-  echo "run_dds_bench: $pace: the API's request/reply (4 vendor pairs), Cyclone's C API alone, then ddsperf (waitset, listener; $duration s each)" >&2
-  tests/netns_run.sh build/bench/dds_roundtrip_bench --benchmark_min_time=1 --benchmark_filter="/$filter/" \
+api_cases() {
+  tests/netns_run.sh build/bench/dds_roundtrip_bench --benchmark_min_time=1 --benchmark_filter="$1" \
     >>"$out/api.txt" 2>"$out/api.err" || { cat "$out/api.err" >&2; exit 1; }
-  case $pace in full) hz=0; count=5000 ;; 1000Hz) hz=1000; count=2000 ;; 50Hz) hz=50; count=250 ;; esac
+}
+for pace in full 1000Hz 50Hz; do
+  case $pace in
+    full) filter=back_to_back; rate=; hz=0; count=5000 ;;
+    1000Hz) filter=paced_1kHz; rate=1000Hz; hz=1000; count=2000 ;;
+    50Hz) filter=paced_50Hz; rate=50Hz; hz=50; count=250 ;;
+  esac
+  echo "run_dds_bench: $pace: the API's request/reply (4 vendor pairs), Cyclone's C API alone (twice), the API's Cyclone pair again, ddsperf (waitset, listener; $duration s each)" >&2
+  api_cases "/$filter/"
   tests/netns_run.sh sh -c "
     build/bench/cyclone_pingpong pong 199 120 & pong=\$!
-    echo \"$pace \$(build/bench/cyclone_pingpong ping 199 $hz $count | sed 's/.*p50_us=\([0-9.]*\).*/\1/')\"
+    for round in 1 2; do
+      echo \"$pace \$(build/bench/cyclone_pingpong ping 199 $hz $count | sed 's/.*p50_us=\([0-9.]*\).*/\1/')\"
+    done
     kill \$pong; wait \$pong 2>/dev/null || true" >>"$out/vendor.txt"
+  api_cases "/$filter/requester:0/echo:0/"
   tests/netns_run.sh sh -c "
     for mode in waitset listener; do
       ddsperf -D $((duration + 2)) pong \$mode >/dev/null 2>&1 &
@@ -63,8 +74,9 @@ awk '/manual_time/ && /->/ {
        }
        print pace, pair, p50
      }' "$out/api.txt" >"$out/ours.txt"
-ours() { awk -v p="$1" -v q="$2" '$1 == p && $2 == q { printf "%.1f", $3 }' "$out/ours.txt"; }
-vendor() { awk -v p="$1" '$1 == p && $2 != "" { printf "%.1f", $2 }' "$out/vendor.txt"; }
+# The mean of a case's p50s (the Cyclone pair and the C API ran twice per pace).
+ours() { awk -v p="$1" -v q="$2" '$1 == p && $2 == q { sum += $3; n++ } END { if (n) printf "%.1f", sum / n }' "$out/ours.txt"; }
+vendor() { awk -v p="$1" '$1 == p && $2 != "" { sum += $2; n++ } END { if (n) printf "%.1f", sum / n }' "$out/vendor.txt"; }
 perf_rt() { awk -v p="$1" -v m="$2" '$1 == p && $2 == m && $3 != "" { printf "%.1f", 2 * $3 }' "$out/ddsperf.txt"; }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a > 0 && b > 0) printf "%.2f", a / b; else printf "–" }'; }
 
@@ -74,7 +86,7 @@ section="$out/section.md"
   echo
   echo "- command: \`bench/dds/run_dds_bench.sh${results:+ --results $results} $duration\` (generated $(date -u '+%Y-%m-%d %H:%M') UTC)"
   echo "- machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores, Linux $(uname -r); shared with other work, so times are noisy"
-  echo "- how: \`build/bench/dds_roundtrip_bench\` writes fg/nmpc/request (N = 5; about 400 bytes) through the API and waits for the fg/nmpc/solution of the same seq from \`dds_echo\`, a second process; each case's p50 over 2,000 round trips at 1 kHz, 250 at 50 Hz, or about a second of back-to-back ones. Cyclone's \`ddsperf ping\`/\`pong\` run the same way with 400-byte samples. Both in one private network namespace, loopback only"
+  echo "- how: \`build/bench/dds_roundtrip_bench\` writes fg/nmpc/request (N = 5; about 400 bytes) through the API and waits for the fg/nmpc/solution of the same seq from \`dds_echo\`, a second process; each case's p50 over 2,000 round trips at 1 kHz, 250 at 50 Hz, or about a second of back-to-back ones; the Cyclone pair and the C API run twice per pace, in the order API, C API, C API, API, and the table gives the mean of each one's two p50s. Cyclone's \`ddsperf ping\`/\`pong\` run the same way with 400-byte samples. Both in one private network namespace, loopback only"
   echo "- the vendor's own round trip for our messages: \`build/bench/cyclone_pingpong\`, the same request and answer through Cyclone's C API alone, idlc's C types of idl/fg_msgs.idl and the request/reply QoS, a waitset on a read condition on each side as our backend has: what the API adds is the ratio of the two. \`ddsperf\` uses its own types and QoS and a thread per reader; it is shown as the vendor's tool reports it"
   echo "- ddsperf prints half the round trip (its source divides now − the ping's source time by 2): the round trips below are twice what it prints"
   echo "- pace: back to back; 1 kHz, about a lockstep run's (one hop every ~0.2 ms); 50 Hz, where every hop wakes a sleeping process, as in real time"
