@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <string>
 #include <thread>
 #include <vector>
@@ -63,7 +64,8 @@ class EchoProcess {
     if (pid_ <= 0) return;
     ::kill(pid_, SIGTERM);
     int status = 0;
-    ::waitpid(pid_, &status, 0);
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
   }
   EchoProcess(const EchoProcess&) = delete;
   EchoProcess& operator=(const EchoProcess&) = delete;
@@ -143,7 +145,7 @@ void BM_RequestReply(benchmark::State& state) {
     }
     state.counters["p50_us"] = percentile(round_trips_us, 0.5);
     state.counters["p90_us"] = percentile(round_trips_us, 0.9);
-  } catch (const DdsError& e) {
+  } catch (const std::exception& e) {  // the echo process is stopped on the way out
     state.SkipWithError(e.what());
   }
 }

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <unistd.h>
@@ -173,7 +174,7 @@ int bench_services(int argc, char** argv, int first) {
            " solve p50 [ms] | its NMPC request → reply overhead p50 [ms] | in-process step p50 [ms] | DDS adds to"
            " the cycle (p50) [ms] | ÷ goal 0.3 ms |\n"
            "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  double worst_added = 0.0;
+  std::optional<double> worst_added;  // over the lockstep runs (only they have a cycle)
   for (const auto& r : runs) {
     const auto& timing = r.summary.timing_ms();
     const auto& latency = timing.command_latency();
@@ -187,7 +188,7 @@ int bench_services(int argc, char** argv, int first) {
           << " | ";
     if (timing.has_cycle()) {
       const double added = timing.cycle().p50() - step_p50;
-      worst_added = std::max(worst_added, added);
+      worst_added = std::max(worst_added.value_or(added), added);
       cycle << fixed(added, 3) << " | " << fixed(added / kAddedCycleGoalMs, 2) << " |\n";
     } else {
       cycle << "– | – |\n";
@@ -227,8 +228,10 @@ int bench_services(int argc, char** argv, int first) {
        << cycle.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "
-       << fixed(worst_added, 3) << " ms | ≤ "
-       << kAddedCycleGoalMs << " ms | " << (worst_added <= kAddedCycleGoalMs ? "PASS" : "MISSED by " + fixed(worst_added - kAddedCycleGoalMs, 3) + " ms")
+       << (worst_added ? fixed(*worst_added, 3) + " ms" : "–") << " | ≤ " << kAddedCycleGoalMs << " ms | "
+       << (!worst_added                             ? "NOT MEASURED (no lockstep run)"
+           : *worst_added <= kAddedCycleGoalMs ? "PASS"
+                                               : "MISSED by " + fixed(*worst_added - kAddedCycleGoalMs, 3) + " ms")
        << " |\n"
        << "| peak RSS, largest service (issue #8) | " << fixed(worst_rss, 1) << " MB | ≤ " << kServiceRssLimitMb
        << " MB | " << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
