@@ -11,9 +11,11 @@
 #include "common/control/governor/dynamic_safety_margin.h"
 #include "common/control/governor/navigation_field.h"
 #include "common/control/governor/reference_update.h"
+#include "common/control/governor/trajectory_bounds.h"
 #include "common/control/nmpc/nmpc_client.h"
 #include "common/control/terminal_law.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -102,7 +104,9 @@ class FgNmpc final : public Controller<Model> {
           Trajectory<Model> candidate = poss(reply.solution, *law_, v);         // lines 21-22
           record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);    // line 23
           record.candidate_evaluated = true;
-          if (record.dsm_candidate.value >= 0.0) {
+          double between_nodes = 0.0;
+          const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
+          if (record.dsm_candidate.value >= 0.0 && inside) {
             v_ = guess.v;                                  // line 25
             u = reply.solution.inputs.front();             // line 26
             trajectory_ = std::move(candidate);            // lines 27-28
@@ -110,9 +114,13 @@ class FgNmpc final : public Controller<Model> {
             record.decision = Decision::kApplied;
             record.source = CommandSource::kNmpc;
             applied = true;
-          } else {
+          } else if (record.dsm_candidate.value < 0.0) {
             record.decision = Decision::kDynamicCheckFailed;
             record.reason = "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0";
+          } else {
+            record.decision = Decision::kDynamicCheckFailed;
+            record.reason = "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
+                            " to a state bound < " + std::to_string(kBetweenNodesTolerance);
           }
           failures_ = 0;
         } else {
@@ -143,6 +151,17 @@ class FgNmpc final : public Controller<Model> {
  private:
   Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
 
+  // Beyond the paper, with line 23: how far the NMPC's ξ (from x(k), its first interval flown now)
+  // and the POSS candidate (flown on under the backup) stay inside X between their nodes (>= 0: inside).
+  // Accepted from kBetweenNodesTolerance on: the Hermite cubic's own error over the flight envelope,
+  // 2.9e-4 m/s at most in trajectory_bounds_test, with room to spare.
+  static constexpr double kBetweenNodesTolerance = 1e-3;
+  bool inside_between_nodes(const Trajectory<Model>& solution, const Trajectory<Model>& candidate,
+                            double* margin) const {
+    *margin = std::min(inter_sample_state_margin(law_->model(), solution), inter_sample_state_margin(law_->model(), candidate));
+    return *margin >= kBetweenNodesTolerance;
+  }
+
   // Whether this step runs in the degraded mode: enough consecutive failures, and the PSC from x(k)
   // under v(k−1) proven safe (record.dsm = Δ(x(k), v(k−1)) >= 0); until then the POSS backup flies.
   bool degraded(const State& x, StepRecord& record) {
@@ -168,7 +187,9 @@ class FgNmpc final : public Controller<Model> {
       Trajectory<Model> candidate = poss(reply.solution, *law_, v);  // lines 21-22
       record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);  // line 23
       record.candidate_evaluated = true;
-      if (record.dsm_candidate.value >= 0.0) {  // lines 24-29: the NMPC is back
+      double between_nodes = 0.0;
+      const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
+      if (record.dsm_candidate.value >= 0.0 && inside) {  // lines 24-29: the NMPC is back
         v_ = v_next;
         kappa_ = schedule_.grow(guess.kappa);
         trajectory_ = std::move(candidate);
@@ -179,7 +200,9 @@ class FgNmpc final : public Controller<Model> {
         return reply.solution.inputs.front();
       }
     }
-    const std::string why = reply.solved ? "candidate DSM < 0" : reply.reason;
+    const std::string why = !reply.solved ? reply.reason
+                            : record.dsm_candidate.value < 0.0 ? "candidate DSM < 0"
+                                                               : "candidate xi too near a state bound between its nodes";
     if (!guess.admissible) {  // lines 36-40
       kappa_ = guess.kappa;
       record.decision = Decision::kStaticInadmissible;

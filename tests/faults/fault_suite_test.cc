@@ -404,6 +404,24 @@ TEST(FaultSuite, NmpcKilledAtTwoSecondsWithoutDegradedModeHoldsASafeV) {
 }
 
 // Two NMPC replicas, one killed mid-flight: the other answers, no fallback step at all.
+// Found by the randomised suite (seed 118564217, trial 59, in real time): the NMPC killed while the
+// vehicle accelerates to its |ẏ| bound. POSS flew the last accepted ξ, whose nodes kept the NMPC's
+// margin while its path between two nodes reached |ẏ| = 3.0008. In lockstep the kill at 0.95 s gives
+// the same run every time; line 23 now also checks ξ between its nodes (trajectory_bounds.h).
+TEST(FaultSuite, NmpcKilledNearTheSpeedBoundStaysInsideBetweenSamples) {
+  const std::string root = output_root("killed_at_speed");
+  Trial t;
+  t.mode = "lockstep";
+  t.scenario_path = scenario("tests/faults/fault_fig3");
+  t.flags = "--nmpc-deadline-ms 300 --fault kill:nmpc@0.95";
+  const Outcome o = run_trial(t, root + "/run");
+  ASSERT_TRUE(o.completed) << o.output;
+  EXPECT_EQ(o.violations, 0);
+  EXPECT_EQ(o.steps_without_command, 0);
+  EXPECT_TRUE(o.reached_final) << o.output;
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
 TEST(FaultSuite, RedundantNmpcKilledCostsNoFallbackStep) {
   const std::string root = output_root("redundant");
   Trial t;

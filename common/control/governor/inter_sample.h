@@ -3,7 +3,8 @@
 // samples only). With the input held over [t_i, t_i + h] (zero-order hold), a state's path is
 // approximated by the cubic Hermite interpolant of its values p0, p1 and time derivatives d0, d1 at
 // both ends; its range over the interval is that of the cubic, found in closed form. The error is
-// O(h^4 max|p''''|) (h = Ts = 0.05 s: below 1e-5 m/s for the planar quadrotor's ẏ), where a check at
+// O(h^4 max|p''''|) (h = Ts = 0.05 s: at most 2.9e-4 m/s for the planar quadrotor's ẏ over its
+// flight envelope, |φ| <= 0.8, |φ̇| <= 5 rad/s, full torque; trajectory_bounds_test), where a check at
 // the samples alone misses peaks of O(h^2 max|p'''|) (1.7e-2 m/s was seen in a fault trial).
 #include <algorithm>
 #include <cmath>
