@@ -7,6 +7,6 @@ set_target_properties(dds_echo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINAR
 add_dependencies(dds_roundtrip_bench dds_echo)
 # The vendor's own round trip for the same messages and QoS, through Cyclone DDS's C API alone.
 add_executable(cyclone_pingpong cyclone_pingpong.cc)
-target_link_libraries(cyclone_pingpong PRIVATE fg_dds_cyclonedds_types)
+target_link_libraries(cyclone_pingpong PRIVATE fg_dds_cyclonedds fg_dds_cyclonedds_types)
 fg_strict(cyclone_pingpong)
 set_target_properties(cyclone_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

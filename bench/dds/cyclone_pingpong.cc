@@ -6,6 +6,7 @@
 // side by side. Bounded: pong stops after MAX_SECONDS, ping after COUNT round trips.
 //   cyclone_pingpong pong DOMAIN [MAX_SECONDS]
 //   cyclone_pingpong ping DOMAIN RATE_HZ COUNT       (RATE_HZ 0: back to back)
+#include "common/dds/cyclonedds/cyclone_domain.h"
 #include "common/dds/cyclonedds/cyclone_types.h"
 
 #include <algorithm>
@@ -20,13 +21,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-constexpr const char* kLoopbackConfig =
-    "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\">"
-    "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
-    "<AllowMulticast>false</AllowMulticast></General>"
-    "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
 
 int usage(const char* why) {
   std::fprintf(stderr,
@@ -49,7 +43,8 @@ struct Endpoints {
 // The request/reply profile of common/dds/qos.h, policy by policy.
 Endpoints open(long domain, bool ping) {
   Endpoints e;
-  if (dds_create_domain(static_cast<dds_domainid_t>(domain), kLoopbackConfig) < 0) return e;
+  // fgnmpc's built-in loopback-only configuration, as every participant of ours has by default.
+  if (dds_create_domain(static_cast<dds_domainid_t>(domain), fg::dds::cyclone::kLoopbackConfig) < 0) return e;
   e.participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
   if (e.participant < 0) return e;
   const dds_entity_t requests = dds_create_topic(e.participant, &fg_msg_NmpcRequest_desc, "fg/nmpc/request", nullptr, nullptr);

@@ -158,7 +158,9 @@ class FgNmpc final : public Controller<Model> {
   static constexpr double kBetweenNodesTolerance = 1e-3;
   bool inside_between_nodes(const Trajectory<Model>& solution, const Trajectory<Model>& candidate,
                             double* margin) const {
-    *margin = std::min(inter_sample_state_margin(law_->model(), solution), inter_sample_state_margin(law_->model(), candidate));
+    // The candidate (POSS (16)-(17)) is ξ's intervals 1..N−1 and one PSC step: only that step is new.
+    *margin = std::min(inter_sample_state_margin(law_->model(), solution),
+                       inter_sample_state_margin(law_->model(), candidate, candidate.horizon() - 1));
     return *margin >= kBetweenNodesTolerance;
   }
 

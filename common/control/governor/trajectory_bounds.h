@@ -11,14 +11,15 @@
 
 namespace fg::control {
 
-// min over the intervals and the bounded states of the distance of the interval's range to the
-// bound: negative when a peak between two nodes leaves X. +inf for a model without state bounds.
+// min over the intervals from `first` on and the bounded states of the distance of the interval's
+// range to the bound: negative when a peak between two nodes leaves X. +inf when there is no
+// interval or the model has no state bounds.
 template <class Model>
-double inter_sample_state_margin(const Model& model, const Trajectory<Model>& trajectory) {
+double inter_sample_state_margin(const Model& model, const Trajectory<Model>& trajectory, int first = 0) {
   const auto& plant = model.continuous();
   const auto& bounds = plant.state_bounds();
   double margin = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < trajectory.horizon() && !bounds.empty(); ++i) {
+  for (int i = std::max(first, 0); i < trajectory.horizon() && !bounds.empty(); ++i) {
     const auto& x = trajectory.states[static_cast<std::size_t>(i)];
     const auto& x_next = trajectory.states[static_cast<std::size_t>(i) + 1];
     const auto& u = trajectory.inputs[static_cast<std::size_t>(i)];
