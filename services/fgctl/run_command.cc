@@ -145,6 +145,7 @@ int run_command(int argc, char** argv, int first) {
                   {"inject-latency-ms", "A[-B]", "fault injection in the first nmpc: answers A (A..B) ms late", ""},
                   {"inject-drop", "P", "fault injection in the first nmpc: drop answers with probability P", ""},
                   {"inject-corrupt", "P:KIND", "fault injection in the first nmpc: corrupt answers (nan | seq | collide)", ""},
+                  {"inject-window", "A[-B]", "the nmpc's injected faults act in simulated time A..B s only", ""},
                   {"inject-seed", "N", "seed of the nmpc's injected faults", ""},
                   {"late-map", "S", "fault injection in perception: every map version S s late", ""}});
   std::vector<char*> rest;
@@ -202,7 +203,7 @@ int run_command(int argc, char** argv, int first) {
   forward(args, "command-timeout-ms", &plan[0].extra);
   forward(args, "late-map", &plan[1].extra);
   forward(args, "degraded-mode", &plan[2].extra);
-  for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-seed"}) forward(args, name, &plan[3].extra);
+  for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-window", "inject-seed"}) forward(args, name, &plan[3].extra);
   const int replicas = args.get_int("nmpc-replicas");
   if (replicas < 1 || replicas > 8) throw cli::UsageError("fgctl run: --nmpc-replicas must be in 1..8");
   for (int i = 2; i <= replicas; ++i) plan.push_back({"nmpc" + std::to_string(i), "fg_nmpc", plan[3].vendor, {}});

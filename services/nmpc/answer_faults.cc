@@ -53,11 +53,22 @@ void parse_corruption(const std::string& text, AnswerFaultSettings* s) {
   else throw cli::UsageError("--inject-corrupt: unknown corruption '" + kind + "' (known: nan, seq, collide)");
 }
 
+void parse_window(const std::string& text, AnswerFaultSettings* s) {
+  const auto dash = text.find('-');
+  s->window_from_s = parse_number(text.substr(0, dash), "inject-window");
+  s->window_to_s = dash == std::string::npos ? std::numeric_limits<double>::infinity()
+                                             : parse_number(text.substr(dash + 1), "inject-window");
+  if (s->window_from_s < 0.0 || s->window_to_s <= s->window_from_s)
+    throw cli::UsageError("--inject-window: want A-B or A (seconds of simulated time) with 0 <= A < B");
+}
+
 std::string AnswerFaultSettings::describe() const {
   static const char* const kNames[] = {"nan", "seq", "collide"};
   std::ostringstream out;
   out << "latency " << latency_min_ms << "-" << latency_max_ms << " ms, drop " << drop_probability << ", corrupt "
-      << corrupt_probability << ":" << kNames[static_cast<int>(corruption)] << ", seed " << seed;
+      << corrupt_probability << ":" << kNames[static_cast<int>(corruption)] << ", seed " << seed << ", from t = "
+      << window_from_s << " s";
+  if (std::isfinite(window_to_s)) out << " to " << window_to_s << " s";
   return out.str();
 }
 

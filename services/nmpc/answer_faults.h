@@ -3,11 +3,14 @@
 // its --inject-* flags (off by default), never from a DDS topic. Added latency (fixed or uniform in
 // [A, B] ms), dropped answers, and corrupted answers: a NaN in ξ, a wrong seq, or a trajectory that
 // runs into the nearest obstacle (dynamically consistent, so only the constraint check catches it).
+// A window of simulated time (the request's step k times Ts) bounds them: outside it the service
+// answers as a sound one, so a fault can clear mid-run like a kill or a freeze does.
 #include "common/dds/messages.h"
 #include "common/geometry/obstacle_map.h"
 #include "services/common/control_stack.h"
 
 #include <chrono>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -22,6 +25,8 @@ struct AnswerFaultSettings {
   double corrupt_probability = 0.0;
   Corruption corruption = Corruption::kNan;
   unsigned seed = 1;
+  double window_from_s = 0.0;  // simulated time [from, to) in which the faults act
+  double window_to_s = std::numeric_limits<double>::infinity();
 
   bool any() const { return latency_max_ms > 0.0 || drop_probability > 0.0 || corrupt_probability > 0.0; }
   std::string describe() const;
@@ -31,11 +36,14 @@ struct AnswerFaultSettings {
 void parse_latency(const std::string& text, AnswerFaultSettings* s);          // "A" or "A-B"
 void parse_drop(const std::string& text, AnswerFaultSettings* s);             // "P"
 void parse_corruption(const std::string& text, AnswerFaultSettings* s);       // "P:nan|seq|collide"
+void parse_window(const std::string& text, AnswerFaultSettings* s);           // "A-B" or "A" (from A on), seconds
 
 class AnswerFaults {
  public:
   explicit AnswerFaults(const AnswerFaultSettings& settings) : s_(settings), random_(settings.seed) {}
   bool enabled() const { return s_.any(); }
+  // Whether the faults act on the answer to a request of simulated time t (its step k times Ts).
+  bool active_at(double t) const { return s_.any() && t >= s_.window_from_s && t < s_.window_to_s; }
   std::chrono::microseconds latency();  // to wait before answering
   bool drop();
   // Corrupts `answer` (a solved one) with the configured probability; says how, or empty.

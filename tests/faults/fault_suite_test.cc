@@ -20,6 +20,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -161,6 +162,13 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
   t.scenario_path = scenario("tests/faults/fault_fig3");
   const int deadline_ms = mode == "lockstep" ? kLockstepDeadlineMs : kRealTimeDeadlineMs;
   if (mode == "lockstep") t.flags += " --nmpc-deadline-ms " + std::to_string(kLockstepDeadlineMs);
+  // The nmpc's injected faults act from `at` for 0.5..2 s of simulated time, so that they clear
+  // within the final target's phase like the other faults do.
+  auto window = [&](double at) {
+    char text[48];
+    std::snprintf(text, sizeof text, " --inject-window %.2f-%.2f", at, at + uniform(0.5, 2.0));
+    return std::string(text);
+  };
   const int count = 1 + pick(2);
   bool nmpc_injection = false;
   for (int i = 0; i < count; ++i) {
@@ -195,14 +203,15 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
       case 5:
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
-        std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u", pick(10),
-                      deadline_ms * 4 / 3, seed % 100000);  // up to 4/3 of the deadline: some answers late
+        std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u%s", pick(10),
+                      deadline_ms * 4 / 3, seed % 100000, window(at).c_str());  // up to 4/3 of the deadline: some answers late
         t.kinds.push_back("nmpc latency");
         break;
       case 6:
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
-        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u", uniform(0.01, 0.1), seed % 100000);
+        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u%s", uniform(0.01, 0.1), seed % 100000,
+                      window(at).c_str());
         t.kinds.push_back("nmpc drops");
         break;
       case 7: {
@@ -210,7 +219,8 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         nmpc_injection = true;
         static const char* const kKinds[] = {"nan", "seq", "collide"};
         const char* kind = kKinds[pick(3)];
-        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u", uniform(0.02, 0.2), kind, seed % 100000);
+        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u%s", uniform(0.02, 0.2), kind,
+                      seed % 100000, window(at).c_str());
         t.kinds.push_back(std::string("nmpc corrupt ") + kind);
         break;
       }
@@ -419,6 +429,52 @@ TEST(FaultSuite, NmpcKilledNearTheSpeedBoundStaysInsideBetweenSamples) {
   EXPECT_EQ(o.violations, 0);
   EXPECT_EQ(o.steps_without_command, 0);
   EXPECT_TRUE(o.reached_final) << o.output;
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
+// The nmpc's injected faults bounded by --inject-window: every answer to a request of 2..3 s dropped,
+// none outside. Found by the randomised suite (seed 4286208019, trial 52, in real time): latency of
+// 7..20 ms against the 15 ms deadline for the whole run cost half the steps to the fallback, and the
+// final r* was 0.28 m away when the run ended; the suite's injections now clear like its other faults.
+TEST(FaultSuite, InjectedDropsActOnlyInsideTheirWindow) {
+  const std::string root = output_root("window");
+  Trial t;
+  t.id = 3;
+  t.mode = "lockstep";
+  t.scenario_path = scenario("tests/faults/fault_fig3");
+  t.flags = "--nmpc-deadline-ms 300 --inject-drop 1 --inject-window 2-3 --inject-seed 7 --duration 6";
+  const Outcome o = run_trial(t, root + "/run");
+  ASSERT_TRUE(o.completed) << o.output;
+  EXPECT_EQ(o.violations, 0);
+  EXPECT_EQ(o.steps_without_command, 0);
+  // trajectory.csv: k is column 0, the command's source column 14, the governor's decision column 15.
+  std::ifstream csv(root + "/run/trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  long failed_before = 0, from_nmpc_inside = 0, failed_inside = 0, failed_after = 0;
+  std::optional<long> first_nmpc_after;
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string field; std::getline(fields, field, ',');) f.push_back(field);
+    ASSERT_GT(f.size(), 15u) << line;
+    const long k = std::stol(f[0]);
+    const bool failed = f[15] == "fallback_solver_failed";
+    if (k < 40) failed_before += failed;
+    else if (k < 60) {
+      from_nmpc_inside += f[14] == "nmpc";
+      failed_inside += failed;
+    } else {
+      failed_after += failed && k > 60;  // step 60 may still wait on the last dropped one's warm start
+      if (f[14] == "nmpc" && !first_nmpc_after) first_nmpc_after = k;
+    }
+  }
+  EXPECT_EQ(failed_before, 0);
+  EXPECT_EQ(from_nmpc_inside, 0);
+  EXPECT_GT(failed_inside, 0);
+  EXPECT_EQ(failed_after, 0);
+  ASSERT_TRUE(first_nmpc_after.has_value()) << "the NMPC never came back after the window";
+  EXPECT_LE(*first_nmpc_after, 60 + 20) << "the NMPC's commands came back more than 1 s after the window";
   if (!HasFailure()) std::filesystem::remove_all(root);
 }
 
