@@ -76,6 +76,7 @@ std::vector<std::pair<std::string, double>> read_resources(const std::string& pa
 
 struct DdsRun {
   std::string vendor, mode;
+  bool recorder_normal = false;  // the recorder in the normal scheduling class, not fgctl run's SCHED_BATCH
   record::RunSummary summary;
   std::vector<std::pair<std::string, double>> rss;  // per service
   int exit_code = -1;
@@ -86,7 +87,8 @@ struct DdsRun {
 int bench_services(int argc, char** argv, int first) {
   cli::Args args("fgctl bench services",
                  "The four services over DDS beside the in-process loop: `fgctl sim` once, then `fgctl run`\n"
-                 "in lockstep for each vendor and once in real time, each as a child process. Reports what\n"
+                 "in lockstep for each vendor (and for the first once more with the recorder in the normal\n"
+                 "scheduling class, not SCHED_BATCH) and once in real time, each as a child process. Reports what\n"
                  "DDS adds to the control cycle (state k written -> state k+1 written in lockstep, p50,\n"
                  "against the in-process step) and the peak RSS of every service and of the in-process run,\n"
                  "against the goals of issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays\n"
@@ -123,7 +125,7 @@ int bench_services(int argc, char** argv, int first) {
   std::filesystem::create_directories(out_dir);
   const bool quiet = args.has("quiet");
   const std::string fgctl = self_path();
-  const int total = 1 + static_cast<int>(vendors.size()) + (realtime_vendor == "none" ? 0 : 1);
+  const int total = 1 + static_cast<int>(vendors.size()) + (vendors.empty() ? 0 : 1) + (realtime_vendor == "none" ? 0 : 1);
   int done = 0;
   auto progress = [&](const std::string& what) {
     if (!quiet) std::cerr << "bench services: [" << ++done << "/" << total << "] " << what << '\n';
@@ -141,16 +143,20 @@ int bench_services(int argc, char** argv, int first) {
   const record::RunSummary in_process = read_summary(out_dir + "/sim/summary.json");
 
   std::vector<DdsRun> runs;
-  auto dds_run = [&](const std::string& vendor, const std::string& mode) {
-    progress("fgctl run --mode " + mode + " --dds-vendor " + vendor);
+  auto dds_run = [&](const std::string& vendor, const std::string& mode, bool recorder_normal) {
+    progress("fgctl run --mode " + mode + " --dds-vendor " + vendor + (recorder_normal ? " --recorder-sched normal" : ""));
     DdsRun r;
     r.vendor = vendor;
     r.mode = mode;
-    const std::string dir = out_dir + "/run-" + mode + "-" + vendor;
-    const ChildRun child = run_child("fgctl run",
-                                     {fgctl, "run", "--scenario", scenario, "--mode", mode, "--dds-vendor", vendor,
-                                      "--domain", std::to_string(domain), "--quiet", "--no-figures", "--out", dir},
-                                     dir + ".log", 900s);
+    r.recorder_normal = recorder_normal;
+    const std::string dir = out_dir + "/run-" + mode + "-" + vendor + (recorder_normal ? "-recorder-normal" : "");
+    std::vector<std::string> run_argv = {fgctl, "run", "--scenario", scenario, "--mode", mode, "--dds-vendor", vendor,
+                                         "--domain", std::to_string(domain), "--quiet", "--no-figures", "--out", dir};
+    if (recorder_normal) {
+      run_argv.push_back("--recorder-sched");
+      run_argv.push_back("normal");
+    }
+    const ChildRun child = run_child("fgctl run", run_argv, dir + ".log", 900s);
     r.exit_code = child.exit_code;
     if (r.exit_code != 0 && r.exit_code != 4)
       throw std::runtime_error("fgctl run (" + mode + ", " + vendor + ") exited with " + std::to_string(r.exit_code) +
@@ -160,8 +166,10 @@ int bench_services(int argc, char** argv, int first) {
     runs.push_back(std::move(r));
   };
   try {
-    for (const auto& v : vendors) dds_run(v, "lockstep");
-    if (realtime_vendor != "none") dds_run(realtime_vendor, "realtime");
+    for (const auto& v : vendors) dds_run(v, "lockstep", false);
+    // What the recorder's SCHED_BATCH takes off the cycle: the first vendor again, recorder normal.
+    if (!vendors.empty()) dds_run(vendors.front(), "lockstep", true);
+    if (realtime_vendor != "none") dds_run(realtime_vendor, "realtime", false);
   } catch (const std::exception& e) {
     std::cerr << "fgctl bench services: " << e.what() << '\n';
     return cli::kFailure;
@@ -178,7 +186,8 @@ int bench_services(int argc, char** argv, int first) {
   for (const auto& r : runs) {
     const auto& timing = r.summary.timing_ms();
     const auto& latency = timing.command_latency();
-    cycle << "| " << r.mode << ", " << r.vendor << " | " << r.summary.steps() << " | " << r.summary.safety().violations()
+    cycle << "| " << r.mode << ", " << r.vendor << (r.recorder_normal ? ", recorder in the normal class" : "") << " | "
+          << r.summary.steps() << " | " << r.summary.safety().violations()
           << " | " << fixed(latency.p50(), 3) << " / " << fixed(latency.p99(), 3) << " / " << fixed(latency.max(), 3)
           << " | ";
     if (timing.has_cycle()) cycle << fixed(timing.cycle().p50(), 3) << " / " << fixed(timing.cycle().p99(), 3);
@@ -188,7 +197,7 @@ int bench_services(int argc, char** argv, int first) {
           << " | ";
     if (timing.has_cycle()) {
       const double added = timing.cycle().p50() - step_p50;
-      worst_added = std::max(worst_added.value_or(added), added);
+      if (!r.recorder_normal) worst_added = std::max(worst_added.value_or(added), added);
       cycle << fixed(added, 3) << " | " << fixed(added / kAddedCycleGoalMs, 2) << " |\n";
     } else {
       cycle << "– | – |\n";
@@ -201,7 +210,7 @@ int bench_services(int argc, char** argv, int first) {
          << fixed(sim.peak_rss_mb / kServiceRssLimitMb, 2) << " |\n";
   double worst_rss = 0.0;
   for (const auto& r : runs)
-    for (const auto& [service, mb] : r.rss) {
+    for (const auto& [service, mb] : r.recorder_normal ? decltype(r.rss){} : r.rss) {
       worst_rss = std::max(worst_rss, mb);
       memory << "| " << service << " (" << r.mode << ", " << r.vendor << ") | " << fixed(mb, 1) << " | "
              << fixed(mb / kServiceRssLimitMb, 2) << " |\n";
@@ -224,6 +233,10 @@ int bench_services(int argc, char** argv, int first) {
           " writing the command; within it, the NMPC solve is the nmpc service's own solver time and the request →"
           " reply overhead is the governor's wait minus that (two DDS hops, the request's and the answer's"
           " conversion and checks); state delivery is the state → command p50 minus the governor step p50\n"
+       << "- the recorder (`fgctl run`'s own DDS readers of every topic) runs in SCHED_BATCH, the services in the"
+          " normal class: its wake-ups on every sample never preempt a service of the loop, and it keeps the same"
+          " share of the CPU. The row \"recorder in the normal class\" is the first vendor's lockstep run again"
+          " with `--recorder-sched normal`, for what that takes off the cycle (not counted against the goal)\n"
        << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss)\n\n"
        << cycle.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"

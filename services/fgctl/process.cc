@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstring>
 #include <fcntl.h>
+#include <sched.h>
 #include <stdexcept>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -28,6 +29,8 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     throw std::runtime_error(name_ + ": fork failed: " + std::strerror(errno));
   }
   if (pid_ == 0) {
+    const struct sched_param normal {};
+    sched_setscheduler(0, SCHED_OTHER, &normal);
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);  // the parent is already gone
     dup2(log, STDOUT_FILENO);
@@ -36,6 +39,11 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     _exit(127);
   }
   ::close(log);
+}
+
+bool enter_batch_scheduling() {
+  const struct sched_param batch {};
+  return sched_setscheduler(0, SCHED_BATCH, &batch) == 0;
 }
 
 ChildProcess::~ChildProcess() {

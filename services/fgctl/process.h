@@ -1,7 +1,8 @@
 #pragma once
 // Child processes of `fgctl run`: started with their output in a log file, asked to stop with
 // SIGTERM, killed if they do not. A child dies with its parent (PR_SET_PDEATHSIG), so not even a
-// `kill -9` of fgctl leaves a service behind.
+// `kill -9` of fgctl leaves a service behind. A child starts in the normal scheduling class
+// (SCHED_OTHER) whatever fgctl's own.
 #include <chrono>
 #include <string>
 #include <sys/resource.h>
@@ -36,5 +37,11 @@ class ChildProcess {
   int exit_code_ = -1;
   double peak_rss_mb_ = 0.0;
 };
+
+// Puts the calling thread, and the threads it creates from now on (a DDS participant's receive
+// threads among them), in SCHED_BATCH: the same share of the CPU as any other thread, but a wake-up
+// never preempts the running one. For fgctl's recorder, whose every sample would otherwise wake a
+// thread that competes with the control loop it records. False (errno set) when refused.
+bool enter_batch_scheduling();
 
 }  // namespace fg::fgctl

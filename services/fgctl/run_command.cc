@@ -12,17 +12,19 @@
 #include "services/fgctl/topic_tap.h"
 
 #include <algorithm>
-#include <cmath>
-#include <optional>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <unistd.h>
 
@@ -138,6 +140,7 @@ int run_command(int argc, char** argv, int first) {
                   {"json", "", "print summary.json to stdout instead of the table", ""},
                   {"quiet", "", "no progress on stderr", ""},
                   {"log-level", "LEVEL", "the services' log level", "info"},
+                  {"recorder-sched", "CLASS", "scheduling class of the recorder (fgctl's own threads): batch, whose wake-ups never preempt a service, or normal", "batch"},
                   {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
                   {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
                   {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
@@ -182,6 +185,9 @@ int run_command(int argc, char** argv, int first) {
   const double timeout_s = args.has("timeout-s") ? args.get_double("timeout-s") : 120.0 + 10.0 * scenario.duration;
   const std::string out_dir = args.has("out") ? args.get("out") : "out/run-" + scenario.name + "-" + d.controller + "-" + stamp();
   const bool quiet = args.has("quiet");
+  const std::string recorder_sched = args.get("recorder-sched");
+  if (recorder_sched != "batch" && recorder_sched != "normal")
+    throw cli::UsageError("fgctl run: --recorder-sched must be batch or normal, not '" + recorder_sched + "'");
   std::filesystem::create_directories(out_dir + "/logs");
 
   // Real time: the NMPC gets 0.3 Ts per step, so a command follows the previous one within Ts + 0.3 Ts
@@ -218,6 +224,11 @@ int run_command(int argc, char** argv, int first) {
   pc.config_file = args.get("dds-config");
   pc.name = "fgctl";
   const std::string vehicle = "uav0";
+  // The recorder's DDS threads in SCHED_BATCH (the services start in the normal class): what it
+  // takes off the lockstep cycle is in docs/RESULTS.md (fgctl bench services runs both).
+  if (recorder_sched == "batch" && !enter_batch_scheduling() && !quiet)
+    std::fprintf(stderr, "run: the recorder stays in the normal scheduling class (SCHED_BATCH refused: %s)\n",
+                 std::strerror(errno));
   auto participant = dds::Participant::create(pc);
   TopicTap tap(*participant, vehicle);
   dds::QosOptions target_qos;
@@ -408,6 +419,8 @@ int record_command(int argc, char** argv, int first) {
   header.set_domain_id(pc.domain_id);
   (*header.mutable_vendors())["fgctl"] = dds::vendor_name(pc.vendor);
   const double duration = args.has("duration") ? args.get_double("duration") : -1.0;
+  if (!enter_batch_scheduling())  // as fgctl run's recorder: never preempting the system it records
+    std::fprintf(stderr, "record: staying in the normal scheduling class (SCHED_BATCH refused: %s)\n", std::strerror(errno));
   auto participant = dds::Participant::create(pc);
   TopicTap tap(*participant, args.get("vehicle"));
   record::RecordWriter recorder(args.get("out"), header);

@@ -7,6 +7,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -200,6 +202,7 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   const std::string text = fg::testing::read_file(page);
   EXPECT_NE(text.find("<!-- bench:services -->"), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds | 501 | 0 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| lockstep, cyclonedds, recorder in the normal class | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("DDS adds to the state → command → state cycle, lockstep p50"), std::string::npos) << text;
   EXPECT_NE(text.find("<!-- bench:dds -->"), std::string::npos) << "the DDS section's place is kept";
   for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
@@ -208,6 +211,55 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   ASSERT_NE(rss_at, std::string::npos) << text;
   const auto value_at = text.find("| ", rss_at + 2) + 2;  // the cell after the name
   EXPECT_GT(std::stod(text.substr(value_at)), 1.0) << text.substr(rss_at, 120);
+  std::filesystem::remove_all(dir);
+}
+
+// The scheduling class (field 41 of /proc/PID/task/TID/stat) of every thread of a process.
+std::set<int> thread_policies(pid_t pid) {
+  std::set<int> policies;
+  std::error_code error;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", error)) {
+    std::ifstream stat(task.path() / "stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    const auto after_name = text.rfind(')');  // the name may hold spaces
+    if (after_name == std::string::npos) continue;
+    std::istringstream fields(text.substr(after_name + 2));  // field 3 (state) onwards
+    std::string field;
+    for (int f = 3; f <= 41 && fields >> field; ++f)
+      if (f == 41) policies.insert(std::stoi(field));
+  }
+  return policies;
+}
+
+// The recorder (fgctl run's own threads, DDS ones included) in SCHED_BATCH, every service it
+// starts in SCHED_OTHER: a service that inherited the recorder's class would lose its wake-ups.
+TEST(FgctlRun, RecorderRunsInBatchClassAndServicesInTheNormalOne) {
+  const std::string dir = temp_dir("sched");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string sc = scenario("paper_fig3");
+    execl(FG_FGCTL, FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--domain", "147", "--duration",
+          "4", "--scenario", sc.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the run is flying (states recorded), then look at fgctl and its children.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < until &&
+         (!std::filesystem::exists(dir + "/record.fgrec") || std::filesystem::file_size(dir + "/record.fgrec") < 20000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const std::set<int> recorder = thread_policies(pid);
+  std::vector<std::pair<std::string, std::set<int>>> services;
+  std::istringstream children(shell("pgrep -P " + std::to_string(pid)));
+  for (pid_t child; children >> child;)
+    services.emplace_back(shell("cat /proc/" + std::to_string(child) + "/comm"), thread_policies(child));
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(recorder, std::set<int>{SCHED_BATCH});
+  EXPECT_EQ(services.size(), 4u);
+  for (const auto& [name, policies] : services) EXPECT_EQ(policies, std::set<int>{SCHED_OTHER}) << name;
   std::filesystem::remove_all(dir);
 }
 
