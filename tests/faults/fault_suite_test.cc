@@ -68,6 +68,7 @@ struct Outcome {
   // and the governor's step for the second (state taken → command written, its own clock).
   double gap_state_interval_s = 0.0;
   double gap_governor_step_s = 0.0;
+  double gap_at_s = 0.0;           // the simulated time of the step whose command ended it (k Ts)
   long fallback_steps = 0;         // POSS backup (Algorithm 1, lines 30-40)
   long degraded_steps = 0;         // the degraded mode's ERG+PSC
   long nmpc_steps = 0;
@@ -144,6 +145,7 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
                                    ? 1e-9 * static_cast<double>(state_written[k] - state_written[it->first])
                                    : 0.0;
       o.gap_governor_step_s = governor_step_s.count(k) ? governor_step_s[k] : 0.0;
+      o.gap_at_s = static_cast<double>(k) * kTs;
     }
   o.completed = o.exit_code == 0 || o.exit_code == 4;
   return o;
@@ -243,11 +245,11 @@ std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string
     for (std::size_t i; (i = next++) < trials.size();) {
       outcomes[i] = run_trial(trials[i], root + "/trial" + std::to_string(trials[i].id));
       std::lock_guard<std::mutex> lock(print);
-      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f) fallback %ld degraded %ld "
-                  "final r* %s (%.3f m):%s\n",
+      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f, at %.2f s) "
+                  "fallback %ld degraded %ld final r* %s (%.3f m):%s\n",
                   trials[i].id, trials[i].mode.c_str(), trials[i].seed, outcomes[i].exit_code, outcomes[i].violations,
                   outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].gap_state_interval_s,
-                  outcomes[i].gap_governor_step_s, outcomes[i].fallback_steps,
+                  outcomes[i].gap_governor_step_s, outcomes[i].gap_at_s, outcomes[i].fallback_steps,
                   outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
                   outcomes[i].final_error_m, trials[i].flags.c_str());
       std::fflush(stdout);
@@ -303,7 +305,8 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   std::vector<std::string> failures;  // reported after the table, so that the end of a long log names them
   long violations = 0, without_command_lockstep = 0, without_command_realtime = 0, fallback = 0, degraded = 0,
        reached = 0, failed_runs = 0, gaps_over = 0;
-  double gap = 0.0, gap_state_interval = 0.0, gap_governor_step = 0.0;
+  double gap = 0.0, gap_state_interval = 0.0, gap_governor_step = 0.0, gap_at = 0.0;
+  std::string gap_trial;  // the faults of the trial with the largest gap
   for (std::size_t i = 0; i < trials.size(); ++i) {
     for (const auto& k : trials[i].kinds) ++kinds[k];
     const Outcome& o = outcomes[i];
@@ -318,6 +321,8 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
       gap = o.max_command_gap_s;
       gap_state_interval = o.gap_state_interval_s;
       gap_governor_step = o.gap_governor_step_s;
+      gap_at = o.gap_at_s;
+      gap_trial = "trial " + std::to_string(trials[i].id) + ":" + trials[i].flags;
     }
     gaps_over += realtime_trial && o.max_command_gap_s > 1.5 * kTs;
     const std::string trial = "trial " + std::to_string(trials[i].id) + " (" + trials[i].mode + "," + trials[i].flags + "): ";
@@ -342,6 +347,7 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   table << "| the largest gap's plant state interval / governor step (state taken → command written) | "
         << gap_state_interval * 1e3 << " ms / " << gap_governor_step * 1e3 << " ms (Ts = " << kTs * 1e3
         << " ms, NMPC deadline " << kRealTimeDeadlineMs << " ms) |\n";
+  table << "| the largest gap: when, and its trial's faults | t = " << gap_at << " s; " << gap_trial << " |\n";
   table << "| real-time trials with a gap over 1.5 Ts | " << gaps_over << " of " << realtime << " |\n";
   table << "| fallback steps (POSS) | " << fallback << " |\n";
   table << "| degraded-mode steps (ERG+PSC) | " << degraded << " |\n";
