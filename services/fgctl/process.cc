@@ -12,6 +12,19 @@
 #include <unistd.h>
 
 namespace fg::fgctl {
+namespace {
+
+// fgctl's scheduling class before enter_batch_scheduling(), for its children.
+struct SchedulingClass {
+  int policy = SCHED_OTHER;
+  struct sched_param param {};
+};
+SchedulingClass& services_class() {
+  static SchedulingClass c;
+  return c;
+}
+
+}  // namespace
 
 ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& argv, const std::string& log_path)
     : name_(std::move(name)) {
@@ -22,6 +35,7 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  const SchedulingClass scheduling = services_class();  // copied before fork: the child only makes system calls
   const pid_t parent = getpid();
   pid_ = fork();
   if (pid_ < 0) {
@@ -29,12 +43,14 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     throw std::runtime_error(name_ + ": fork failed: " + std::strerror(errno));
   }
   if (pid_ == 0) {
-    const struct sched_param normal {};
-    sched_setscheduler(0, SCHED_OTHER, &normal);
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);  // the parent is already gone
     dup2(log, STDOUT_FILENO);
     dup2(log, STDERR_FILENO);
+    if (sched_setscheduler(0, scheduling.policy, &scheduling.param) != 0) {
+      static const char kWarning[] = "fgctl: could not give this service fgctl's own scheduling class; it keeps SCHED_BATCH\n";
+      [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kWarning, sizeof kWarning - 1);
+    }
     execv(args[0], args.data());
     _exit(127);
   }
@@ -42,8 +58,13 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
 }
 
 bool enter_batch_scheduling() {
+  SchedulingClass before;
+  before.policy = sched_getscheduler(0);
+  if (before.policy < 0 || sched_getparam(0, &before.param) != 0) return false;
   const struct sched_param batch {};
-  return sched_setscheduler(0, SCHED_BATCH, &batch) == 0;
+  if (sched_setscheduler(0, SCHED_BATCH, &batch) != 0) return false;
+  if (before.policy != SCHED_BATCH) services_class() = before;
+  return true;
 }
 
 ChildProcess::~ChildProcess() {

@@ -1,8 +1,8 @@
 #pragma once
 // Child processes of `fgctl run`: started with their output in a log file, asked to stop with
 // SIGTERM, killed if they do not. A child dies with its parent (PR_SET_PDEATHSIG), so not even a
-// `kill -9` of fgctl leaves a service behind. A child starts in the normal scheduling class
-// (SCHED_OTHER) whatever fgctl's own.
+// `kill -9` of fgctl leaves a service behind. A child starts in the scheduling class fgctl had
+// before enter_batch_scheduling() (SCHED_OTHER, or what the user started fgctl with, e.g. `chrt -f`).
 #include <chrono>
 #include <string>
 #include <sys/resource.h>
@@ -40,8 +40,9 @@ class ChildProcess {
 
 // Puts the calling thread, and the threads it creates from now on (a DDS participant's receive
 // threads among them), in SCHED_BATCH: the same share of the CPU as any other thread, but a wake-up
-// never preempts the running one. For fgctl's recorder, whose every sample would otherwise wake a
-// thread that competes with the control loop it records. False (errno set) when refused.
+// never preempts the running one. For fgctl's own threads (the recorder above all, whose every
+// sample would otherwise wake a thread that competes with the control loop it records), before they
+// are created. Children of ChildProcess get the class from before. False (errno set) when refused.
 bool enter_batch_scheduling();
 
 }  // namespace fg::fgctl

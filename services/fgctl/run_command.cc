@@ -140,7 +140,7 @@ int run_command(int argc, char** argv, int first) {
                   {"json", "", "print summary.json to stdout instead of the table", ""},
                   {"quiet", "", "no progress on stderr", ""},
                   {"log-level", "LEVEL", "the services' log level", "info"},
-                  {"recorder-sched", "CLASS", "scheduling class of the recorder (fgctl's own threads): batch, whose wake-ups never preempt a service, or normal", "batch"},
+                  {"recorder-sched", "CLASS", "scheduling class of fgctl's own threads (the recorder, the mission): batch, whose wake-ups never preempt a service, or normal", "batch"},
                   {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
                   {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
                   {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
@@ -148,7 +148,7 @@ int run_command(int argc, char** argv, int first) {
                   {"inject-latency-ms", "A[-B]", "fault injection in the first nmpc: answers A (A..B) ms late", ""},
                   {"inject-drop", "P", "fault injection in the first nmpc: drop answers with probability P", ""},
                   {"inject-corrupt", "P:KIND", "fault injection in the first nmpc: corrupt answers (nan | seq | collide)", ""},
-                  {"inject-window", "A[-B]", "the nmpc's injected faults act in simulated time A..B s only", ""},
+                  {"inject-window", "A[-B]", "the nmpc's injected faults act in simulated time [A, B) s only", ""},
                   {"inject-seed", "N", "seed of the nmpc's injected faults", ""},
                   {"late-map", "S", "fault injection in perception: every map version S s late", ""}});
   std::vector<char*> rest;
@@ -209,6 +209,8 @@ int run_command(int argc, char** argv, int first) {
   forward(args, "command-timeout-ms", &plan[0].extra);
   forward(args, "late-map", &plan[1].extra);
   forward(args, "degraded-mode", &plan[2].extra);
+  if (args.has("inject-window") && !args.has("inject-latency-ms") && !args.has("inject-drop") && !args.has("inject-corrupt"))
+    throw cli::UsageError("fgctl run: --inject-window bounds --inject-latency-ms, --inject-drop or --inject-corrupt; none is given");
   for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-window", "inject-seed"}) forward(args, name, &plan[3].extra);
   const int replicas = args.get_int("nmpc-replicas");
   if (replicas < 1 || replicas > 8) throw cli::UsageError("fgctl run: --nmpc-replicas must be in 1..8");
@@ -224,8 +226,9 @@ int run_command(int argc, char** argv, int first) {
   pc.config_file = args.get("dds-config");
   pc.name = "fgctl";
   const std::string vehicle = "uav0";
-  // The recorder's DDS threads in SCHED_BATCH (the services start in the normal class): what it
-  // takes off the lockstep cycle is in docs/RESULTS.md (fgctl bench services runs both).
+  // fgctl's own threads (the recorder's DDS readers above all, the mission and the fault injector)
+  // in SCHED_BATCH; the services start in the class fgctl had. What it takes off the lockstep cycle
+  // is in docs/RESULTS.md (fgctl bench services runs both).
   if (recorder_sched == "batch" && !enter_batch_scheduling() && !quiet)
     std::fprintf(stderr, "run: the recorder stays in the normal scheduling class (SCHED_BATCH refused: %s)\n",
                  std::strerror(errno));
@@ -391,9 +394,13 @@ int record_command(int argc, char** argv, int first) {
                   {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
                   {"vehicle", "ID", "vehicle id", "uav0"},
                   {"duration", "S", "stop after this many seconds (default: until Ctrl-C)", ""},
+                  {"recorder-sched", "CLASS", "scheduling class of the recorder: batch, whose wake-ups never preempt the system it records, or normal", "batch"},
                   {"quiet", "", "no progress on stderr", ""}});
   if (!args.parse(argc, argv, first)) return cli::kOk;
   if (!args.has("out")) throw cli::UsageError("fgctl record: --out FILE is required (see --help)");
+  const std::string recorder_sched = args.get("recorder-sched");
+  if (recorder_sched != "batch" && recorder_sched != "normal")
+    throw cli::UsageError("fgctl record: --recorder-sched must be batch or normal, not '" + recorder_sched + "'");
   record::RecordHeader header;
   header.set_format_version(record::kRecordFormatVersion);
   header.set_created_unix_ns(system_now_ns());
@@ -419,7 +426,9 @@ int record_command(int argc, char** argv, int first) {
   header.set_domain_id(pc.domain_id);
   (*header.mutable_vendors())["fgctl"] = dds::vendor_name(pc.vendor);
   const double duration = args.has("duration") ? args.get_double("duration") : -1.0;
-  if (!enter_batch_scheduling())  // as fgctl run's recorder: never preempting the system it records
+  const bool quiet = args.has("quiet");
+  // As fgctl run's recorder: its wake-ups never preempt the system it records.
+  if (recorder_sched == "batch" && !enter_batch_scheduling() && !quiet)
     std::fprintf(stderr, "record: staying in the normal scheduling class (SCHED_BATCH refused: %s)\n", std::strerror(errno));
   auto participant = dds::Participant::create(pc);
   TopicTap tap(*participant, args.get("vehicle"));
@@ -427,7 +436,6 @@ int record_command(int argc, char** argv, int first) {
   services::install_stop_handlers();
   const auto started = Clock::now();
   auto last_progress = started;
-  const bool quiet = args.has("quiet");
   while (!services::stop_requested() && (duration < 0 || std::chrono::duration<double>(Clock::now() - started).count() < duration)) {
     tap.wait_and_drain(50ms, [&](const record::Sample& s) { recorder.append(s); });
     if (!quiet && Clock::now() - last_progress > 1s) {

@@ -25,7 +25,7 @@ struct AnswerFaultSettings {
   double corrupt_probability = 0.0;
   Corruption corruption = Corruption::kNan;
   unsigned seed = 1;
-  double window_from_s = 0.0;  // simulated time [from, to) in which the faults act
+  double window_from_s = 0.0;  // the simulated time [from, to) in which the faults act
   double window_to_s = std::numeric_limits<double>::infinity();
 
   bool any() const { return latency_max_ms > 0.0 || drop_probability > 0.0 || corrupt_probability > 0.0; }
@@ -36,14 +36,18 @@ struct AnswerFaultSettings {
 void parse_latency(const std::string& text, AnswerFaultSettings* s);          // "A" or "A-B"
 void parse_drop(const std::string& text, AnswerFaultSettings* s);             // "P"
 void parse_corruption(const std::string& text, AnswerFaultSettings* s);       // "P:nan|seq|collide"
-void parse_window(const std::string& text, AnswerFaultSettings* s);           // "A-B" or "A" (from A on), seconds
+void parse_window(const std::string& text, AnswerFaultSettings* s);           // "A-B" ([A, B)) or "A" (from A on), seconds
 
 class AnswerFaults {
  public:
   explicit AnswerFaults(const AnswerFaultSettings& settings) : s_(settings), random_(settings.seed) {}
   bool enabled() const { return s_.any(); }
-  // Whether the faults act on the answer to a request of simulated time t (its step k times Ts).
-  bool active_at(double t) const { return s_.any() && t >= s_.window_from_s && t < s_.window_to_s; }
+  // Whether the faults act on the answer to a request of simulated time t (its step k times Ts), in
+  // [from, to): t within 1e-9 s of an edge counts as on it, so that k Ts rounding never moves a step.
+  bool active_at(double t) const {
+    constexpr double kEdge = 1e-9;
+    return s_.any() && t >= s_.window_from_s - kEdge && t < s_.window_to_s - kEdge;
+  }
   std::chrono::microseconds latency();  // to wait before answering
   bool drop();
   // Corrupts `answer` (a solved one) with the configured probability; says how, or empty.

@@ -66,7 +66,10 @@ AnswerFaultSettings fault_settings(const cli::Args& args) {
   if (args.has("inject-latency-ms")) parse_latency(args.get("inject-latency-ms"), &s);
   if (args.has("inject-drop")) parse_drop(args.get("inject-drop"), &s);
   if (args.has("inject-corrupt")) parse_corruption(args.get("inject-corrupt"), &s);
-  if (args.has("inject-window")) parse_window(args.get("inject-window"), &s);
+  if (args.has("inject-window")) {
+    parse_window(args.get("inject-window"), &s);
+    if (!s.any()) throw cli::UsageError("--inject-window: bounds --inject-latency-ms, --inject-drop or --inject-corrupt; none is given");
+  }
   const int seed = args.get_int("inject-seed");
   if (seed < 0) throw cli::UsageError("--inject-seed: must be >= 0");
   s.seed = static_cast<unsigned>(seed);
@@ -78,7 +81,7 @@ int nmpc_main(int argc, char** argv) {
   options.push_back({"inject-latency-ms", "A[-B]", "fault injection: answer A ms late (uniform in A..B)", ""});
   options.push_back({"inject-drop", "P", "fault injection: drop each answer with probability P", ""});
   options.push_back({"inject-corrupt", "P:KIND", "fault injection: corrupt a solved answer with probability P (nan | seq | collide)", ""});
-  options.push_back({"inject-window", "A[-B]", "fault injection acts on requests of simulated time A..B s only (seq x Ts)", ""});
+  options.push_back({"inject-window", "A[-B]", "fault injection acts on the requests of simulated time [A, B) s only (seq x Ts)", ""});
   options.push_back({"inject-seed", "N", "seed of the injected faults", "1"});
   cli::Args args("fg_nmpc",
                  "The NMPC service: solves OCP (7)/(28) with the Gauss-Newton SQP for every\n"

@@ -202,27 +202,35 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
           t.kinds.push_back("freeze perception");
         }
         break;
-      case 5:
+      case 5: {
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
-        std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u%s", pick(10),
-                      deadline_ms * 4 / 3, seed % 100000, window(at).c_str());  // up to 4/3 of the deadline: some answers late
+        const int least_ms = pick(10);  // each draw in its own statement: a seed gives the same trials on any compiler
+        const std::string active = window(at);
+        std::snprintf(spec, sizeof spec, " --inject-latency-ms %d-%d --inject-seed %u%s", least_ms, deadline_ms * 4 / 3,
+                      seed % 100000, active.c_str());  // up to 4/3 of the deadline: some answers late
         t.kinds.push_back("nmpc latency");
         break;
-      case 6:
+      }
+      case 6: {
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
-        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u%s", uniform(0.01, 0.1), seed % 100000,
-                      window(at).c_str());
+        const double probability = uniform(0.01, 0.1);
+        const std::string active = window(at);
+        std::snprintf(spec, sizeof spec, " --inject-drop %.2f --inject-seed %u%s", probability, seed % 100000,
+                      active.c_str());
         t.kinds.push_back("nmpc drops");
         break;
+      }
       case 7: {
         if (nmpc_injection) { spec[0] = '\0'; break; }
         nmpc_injection = true;
         static const char* const kKinds[] = {"nan", "seq", "collide"};
         const char* kind = kKinds[pick(3)];
-        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u%s", uniform(0.02, 0.2), kind,
-                      seed % 100000, window(at).c_str());
+        const double probability = uniform(0.02, 0.2);
+        const std::string active = window(at);
+        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u%s", probability, kind, seed % 100000,
+                      active.c_str());
         t.kinds.push_back(std::string("nmpc corrupt ") + kind);
         break;
       }
@@ -471,7 +479,7 @@ TEST(FaultSuite, InjectedDropsActOnlyInsideTheirWindow) {
       from_nmpc_inside += f[14] == "nmpc";
       failed_inside += failed;
     } else {
-      failed_after += failed && k > 60;  // step 60 may still wait on the last dropped one's warm start
+      failed_after += failed;
       if (f[14] == "nmpc" && !first_nmpc_after) first_nmpc_after = k;
     }
   }

@@ -232,13 +232,14 @@ std::set<int> thread_policies(pid_t pid) {
 }
 
 // The recorder (fgctl run's own threads, DDS ones included) in SCHED_BATCH, every service it
-// starts in SCHED_OTHER: a service that inherited the recorder's class would lose its wake-ups.
+// starts in the class fgctl had (SCHED_OTHER here): a service that inherited the recorder's class
+// would lose its wake-ups.
 TEST(FgctlRun, RecorderRunsInBatchClassAndServicesInTheNormalOne) {
   const std::string dir = temp_dir("sched");
+  const std::string sc = scenario("paper_fig3");  // before fork: the child only calls execl
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string sc = scenario("paper_fig3");
     execl(FG_FGCTL, FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--domain", "147", "--duration",
           "4", "--scenario", sc.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
@@ -266,13 +267,12 @@ TEST(FgctlRun, RecorderRunsInBatchClassAndServicesInTheNormalOne) {
 // Ctrl-C: fgctl stops every service, keeps what it recorded and says the run is incomplete.
 TEST(FgctlRun, InterruptStopsEveryServiceAndKeepsTheRecord) {
   const std::string dir = temp_dir("interrupt");
+  const std::string sc = scenario("paper_fig3_long");  // before fork: the child only calls execl
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    const std::string out = dir;
-    const std::string sc = scenario("paper_fig3_long");
     execl(FG_FGCTL, FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--domain", "145", "--scenario",
-          sc.c_str(), "--out", out.c_str(), static_cast<char*>(nullptr));
+          sc.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Wait until the run is flying (states recorded), then interrupt it.
