@@ -7,11 +7,13 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace fg::dds {
@@ -166,7 +168,19 @@ std::string participant_identity();
 bool parse_participant_identity(const std::string& user_data, std::string* host, int* process_id);
 
 struct ReaderOptions {
+  ReaderOptions() = default;
+  ReaderOptions(std::string vehicle, std::function<void()> on_data = {})  // {vehicle_id} or {vehicle_id, callback}
+      : vehicle_id(std::move(vehicle)), on_data_available(std::move(on_data)) {}
+
   std::string vehicle_id;  // non-empty: samples of another vehicle are rejected and counted
+  // Called when samples arrive (DATA_AVAILABLE) on the thread that delivers them: the vendor's
+  // receive thread for another process's writer, the writing thread for one of this process; from
+  // the reader's creation until its destruction returns. A service that takes, works and writes
+  // there saves the hand-over to a thread of its own (on this machine a round trip answered so is
+  // several times faster at 50 Hz: docs/RESULTS.md, ddsperf's listener against its waitset). It
+  // must not throw, and must not wait for other input of its participant: that thread may be the
+  // one to deliver it.
+  std::function<void()> on_data_available;
 };
 
 class Participant {

@@ -110,4 +110,40 @@ std::string AnswerFaults::corrupt(dds::NmpcSolution* answer, const Model& model,
   return {};
 }
 
+LateAnswers::LateAnswers(Write write) : write_(std::move(write)), thread_([this] { run(); }) {}
+
+LateAnswers::~LateAnswers() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_one();
+  thread_.join();
+}
+
+void LateAnswers::post(std::chrono::steady_clock::time_point due, dds::NmpcSolution answer) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    due_.emplace(due, std::move(answer));
+  }
+  changed_.notify_one();
+}
+
+void LateAnswers::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    if (due_.empty()) {
+      changed_.wait(lock);
+      continue;
+    }
+    if (changed_.wait_until(lock, due_.begin()->first) == std::cv_status::no_timeout) continue;  // posted or stopping
+    auto first = due_.begin();
+    const dds::NmpcSolution answer = std::move(first->second);
+    due_.erase(first);
+    lock.unlock();  // the write may take the service's own lock: never while holding this one
+    write_(answer);
+    lock.lock();
+  }
+}
+
 }  // namespace fg::services

@@ -10,9 +10,14 @@
 #include "services/common/control_stack.h"
 
 #include <chrono>
+#include <condition_variable>
+#include <functional>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <random>
 #include <string>
+#include <thread>
 
 namespace fg::services {
 
@@ -58,6 +63,29 @@ class AnswerFaults {
   double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(random_); }
   AnswerFaultSettings s_;
   std::mt19937_64 random_;
+};
+
+// Injected latency that does not hold the service up: each late answer is written, when due, by a
+// thread of its own, so that the thread which delivered the request is free for the next one (a
+// sleeping delivery thread would leave later requests queued in its socket, each to be answered in
+// turn when it wakes, however stale).
+class LateAnswers {
+ public:
+  using Write = std::function<void(const dds::NmpcSolution&)>;
+  explicit LateAnswers(Write write);
+  ~LateAnswers();  // answers not yet due are dropped
+  LateAnswers(const LateAnswers&) = delete;
+  LateAnswers& operator=(const LateAnswers&) = delete;
+  void post(std::chrono::steady_clock::time_point due, dds::NmpcSolution answer);
+
+ private:
+  void run();
+  Write write_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::multimap<std::chrono::steady_clock::time_point, dds::NmpcSolution> due_;
+  bool stopping_ = false;
+  std::thread thread_;  // last: started once the rest exists
 };
 
 }  // namespace fg::services

@@ -1,16 +1,21 @@
 // fg_nmpc: the stateless OCP solver behind fg/nmpc/request → fg/nmpc/solution. It solves with the
 // obstacle map version the request names (it keeps the recent ones; a newer one is waited for) and
-// says which version it used. Its --inject-* flags (off by default) make it a faulty solver.
+// says which version it used, on the DDS thread that delivered the request. Its --inject-* flags
+// (off by default) make it a faulty solver.
 #include "common/control/nmpc/nmpc_client.h"
 #include "services/common/control_stack.h"
 #include "services/common/convert.h"
 #include "services/common/runtime.h"
 #include "services/nmpc/answer_faults.h"
 
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <map>
 #include <memory>
-#include <thread>
+#include <mutex>
+#include <shared_mutex>
 
 namespace fg::services {
 namespace {
@@ -76,6 +81,204 @@ AnswerFaultSettings fault_settings(const cli::Args& args) {
   return s;
 }
 
+// The service's state and its two input paths. Requests are answered on the DDS receive thread
+// that delivers them (ReaderOptions::on_data_available): take, solve, write, with no hand-over to a
+// thread of the service's own. A request naming a map not yet received waits for it, at most half
+// the time granted; the main thread answers it when that time is up, with the newest map. An
+// injected latency never holds the delivery thread: LateAnswers writes those answers when due.
+// Locks: a delivery may hold its reader's vendor lock, then takes mutex_; mutex_ is never held
+// while taking from a reader, so the two are never taken in the other order.
+class NmpcService {
+ public:
+  NmpcService(ServiceContext& c, AnswerFaults& faults)
+      : c_(c), faults_(faults), map_(c.scenario.vehicle.collision_radius), pool_(c.scenario, map_),
+        faults_stack_(faults.enabled() ? std::make_unique<ControlStack>(c.scenario, 1) : nullptr) {
+    auto& p = *c.participant;
+    solutions_ = p.writer<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, writer_options());
+    // A delivery before `ready_` (during a reader's creation) leaves its samples for the drain below.
+    maps_ = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {},
+                                       {c.vehicle_id, [this] { guarded([this] { take_maps(); }); }});
+    requests_ = p.reader<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, {},
+                                           {c.vehicle_id, [this] { guarded([this] { take_requests(); }); }});
+    {
+      std::unique_lock<std::shared_mutex> whole(whole_);
+      ready_ = true;
+    }
+    guarded([this] { take_maps(); });
+    guarded([this] { take_requests(); });
+  }
+  ~NmpcService() {
+    std::unique_lock<std::shared_mutex> whole(whole_);  // waits for the deliveries in progress
+    ready_ = false;                                     // and turns away those to come
+  }
+
+  // The main thread's part: the requests waiting for a map whose time is up are answered with the
+  // newest one; returns within 100 ms or at the next such time.
+  void serve_expired() {
+    guarded([this] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      const auto until = waiting_.empty() ? Clock::now() + 100ms : std::min(Clock::now() + 100ms, earliest_give_up());
+      waiting_changed_.wait_until(lock, until);
+      serve_waiting(true);
+    });
+  }
+
+  void report() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    FG_LOG_INFO("stopped: %llu requests answered, %llu solved, %llu refused, %llu samples rejected at the boundary",
+                static_cast<unsigned long long>(answered_.load()), static_cast<unsigned long long>(solved_),
+                static_cast<unsigned long long>(refused_), static_cast<unsigned long long>(requests_->status().rejected));
+  }
+
+ private:
+  struct Waiting {
+    dds::NmpcRequest request;
+    Clock::time_point received, deadline;
+    Clock::time_point give_up() const { return received + (deadline - received) / 2; }
+  };
+
+  // Runs `work` while the service is whole (the readers made, its destruction not begun); never
+  // lets an exception out into the vendor's thread.
+  template <class Work>
+  void guarded(const Work& work) {
+    std::shared_lock<std::shared_mutex> whole(whole_);
+    if (!ready_) return;
+    try {
+      work();
+    } catch (const std::exception& e) {
+      FG_LOG_WARN("while answering: %s", e.what());
+    }
+  }
+
+  void take_maps() {
+    dds::ObstacleMap m;
+    while (maps_->take(m)) {
+      try {
+        map_from(m);
+        std::lock_guard<std::mutex> lock(mutex_);
+        history_.add(m);
+        FG_LOG_INFO("obstacle map v%llu: %zu obstacles", static_cast<unsigned long long>(m.version), m.obstacles.size());
+        serve_waiting(false);
+      } catch (const ConversionError& e) {
+        FG_LOG_WARN("obstacle map rejected: %s", e.what());
+      }
+    }
+  }
+
+  void take_requests() {
+    dds::NmpcRequest request;
+    while (requests_->take(request)) {
+      const auto received = Clock::now();
+      const auto deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(request.deadline_s));
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (map_missing(request)) {  // made with a newer map than ours: wait for it, within half the time granted
+        waiting_.push_back({request, received, deadline});
+        waiting_changed_.notify_one();
+        continue;
+      }
+      answer(request, deadline);
+    }
+  }
+
+  // Under mutex_ from here on.
+  bool map_missing(const dds::NmpcRequest& request) const {
+    return !history_.find(request.map_version) && request.map_version > history_.newest();
+  }
+
+  // The waiting requests whose map has come, and (`expired_too`) those whose time to wait is up.
+  void serve_waiting(bool expired_too) {
+    const auto now = Clock::now();
+    for (auto it = waiting_.begin(); it != waiting_.end();) {
+      if (map_missing(it->request) && !(expired_too && now >= it->give_up())) {
+        ++it;
+        continue;
+      }
+      const Waiting w = *it;
+      it = waiting_.erase(it);
+      answer(w.request, w.deadline);
+    }
+  }
+
+  Clock::time_point earliest_give_up() const {
+    Clock::time_point t = Clock::time_point::max();
+    for (const auto& w : waiting_) t = std::min(t, w.give_up());
+    return t;
+  }
+
+  // The map the request names if it is known, else the newest known.
+  void use_map(std::uint64_t wanted) {
+    const dds::ObstacleMap* m = history_.find(wanted);
+    if (!m) m = history_.find(history_.newest());
+    if (m && m->version != map_version_) {
+      map_ = map_from(*m);
+      map_version_ = m->version;
+    }
+  }
+
+  void answer(const dds::NmpcRequest& request, Clock::time_point deadline) {
+    use_map(request.map_version);
+    dds::NmpcSolution answer;
+    try {
+      Request r = request_from(request);
+      r.deadline = deadline;
+      const Reply reply = pool_.client(r.warm_start.horizon()).solve(r);
+      answer = to_message(reply, c_.vehicle_id, request.seq, map_version_, r.warm_start.horizon());
+      if (reply.solved) ++solved_;
+    } catch (const ConversionError& e) {
+      ++refused_;
+      answer.vehicle_id = c_.vehicle_id;
+      answer.seq = request.seq;
+      answer.status = dds::SolverStatus::kRejected;
+      answer.reason = std::string("request refused: ") + e.what();
+      answer.map_version = map_version_;
+      FG_LOG_WARN("request %lld refused: %s", static_cast<long long>(request.seq), e.what());
+    }
+    if (faults_.active_at(static_cast<double>(request.seq) * c_.scenario.governor.sample_time)) {
+      if (faults_.drop()) {
+        FG_LOG_INFO("injected: answer %lld dropped", static_cast<long long>(request.seq));
+        return;
+      }
+      if (const std::string how = faults_.corrupt(&answer, faults_stack_->model, faults_stack_->law, map_); !how.empty())
+        FG_LOG_INFO("injected: answer %lld corrupted (%s)", static_cast<long long>(request.seq), how.c_str());
+      if (const auto latency = faults_.latency(); latency.count() > 0) {
+        late_.post(Clock::now() + latency, std::move(answer));
+        return;
+      }
+    }
+    write(answer);
+  }
+
+  // On the delivery thread or the late answers' (not under mutex_: answered_ is atomic).
+  void write(const dds::NmpcSolution& answer) {
+    try {
+      solutions_->write(answer);
+    } catch (const dds::DdsError& e) {  // an injected NaN: the DDS boundary refuses it
+      FG_LOG_INFO("answer %lld not sent: %s", static_cast<long long>(answer.seq), e.what());
+      return;
+    }
+    ++answered_;
+  }
+
+  ServiceContext& c_;
+  AnswerFaults& faults_;
+  std::mutex mutex_;  // the members below up to the writer, between the deliveries and the main thread
+  std::condition_variable waiting_changed_;
+  geometry::ObstacleMap map_;  // the version map_version_ names
+  std::uint64_t map_version_ = 0;
+  MapHistory history_;
+  SolverPool pool_;
+  const std::unique_ptr<ControlStack> faults_stack_;  // the model and PSC a "collide" corruption rolls out with
+  std::deque<Waiting> waiting_;
+  std::uint64_t solved_ = 0, refused_ = 0;
+  std::atomic<std::uint64_t> answered_{0};
+  std::unique_ptr<dds::Writer<dds::NmpcSolution>> solutions_;
+  LateAnswers late_{[this](const dds::NmpcSolution& answer) { write(answer); }};  // --inject-latency-ms
+  std::shared_mutex whole_;  // shared by each delivery, held alone by the destructor
+  bool ready_ = false;       // the readers below are made and the destructor has not begun; under whole_
+  std::unique_ptr<dds::Reader<dds::ObstacleMap>> maps_;
+  std::unique_ptr<dds::Reader<dds::NmpcRequest>> requests_;
+};
+
 int nmpc_main(int argc, char** argv) {
   auto options = standard_options();
   options.push_back({"inject-latency-ms", "A[-B]", "fault injection: answer A ms late (uniform in A..B)", ""});
@@ -92,88 +295,9 @@ int nmpc_main(int argc, char** argv) {
   AnswerFaults faults(fault_settings(args));
   ServiceContext c = make_context(args, "nmpc");
   if (faults.enabled()) FG_LOG_WARN("fault injection on: %s", fault_settings(args).describe().c_str());
-  auto& p = *c.participant;
-  auto requests = p.reader<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, {}, {c.vehicle_id});
-  auto maps = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {}, {c.vehicle_id});
-  auto solutions = p.writer<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, writer_options());
-
-  geometry::ObstacleMap map(c.scenario.vehicle.collision_radius);
-  std::uint64_t map_version = 0;  // the version `map` holds
-  MapHistory history;
-  auto take_maps = [&] {
-    dds::ObstacleMap m;
-    while (maps->take(m)) {
-      try {
-        map_from(m);
-        history.add(m);
-        FG_LOG_INFO("obstacle map v%llu: %zu obstacles", static_cast<unsigned long long>(m.version), m.obstacles.size());
-      } catch (const ConversionError& e) {
-        FG_LOG_WARN("obstacle map rejected: %s", e.what());
-      }
-    }
-  };
-  // The map the request names if it is known, else the newest known.
-  auto use_map = [&](std::uint64_t wanted) {
-    const dds::ObstacleMap* m = history.find(wanted);
-    if (!m) m = history.find(history.newest());
-    if (m && m->version != map_version) {
-      map = map_from(*m);
-      map_version = m->version;
-    }
-  };
-  // The model and PSC a "collide" corruption rolls out with.
-  const auto faults_stack = faults.enabled() ? std::make_unique<ControlStack>(c.scenario, 1) : nullptr;
-  SolverPool pool(c.scenario, map);
-  std::uint64_t solved = 0, answered = 0, refused = 0;
-  while (!stop_requested()) {
-    take_maps();
-    dds::NmpcRequest request;
-    if (!requests->take_within(request, 100ms)) continue;
-    const auto received = Clock::now();
-    const auto deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(request.deadline_s));
-    // A request made with a newer map than ours: wait for it, within half the time granted.
-    while (!history.find(request.map_version) && request.map_version > history.newest() &&
-           Clock::now() < received + (deadline - received) / 2) {
-      maps->wait(std::chrono::duration_cast<std::chrono::nanoseconds>((deadline - received) / 20));
-      take_maps();
-    }
-    use_map(request.map_version);
-    dds::NmpcSolution answer;
-    try {
-      Request r = request_from(request);
-      r.deadline = deadline;
-      const Reply reply = pool.client(r.warm_start.horizon()).solve(r);
-      answer = to_message(reply, c.vehicle_id, request.seq, map_version, r.warm_start.horizon());
-      if (reply.solved) ++solved;
-    } catch (const ConversionError& e) {
-      ++refused;
-      answer.vehicle_id = c.vehicle_id;
-      answer.seq = request.seq;
-      answer.status = dds::SolverStatus::kRejected;
-      answer.reason = std::string("request refused: ") + e.what();
-      answer.map_version = map_version;
-      FG_LOG_WARN("request %lld refused: %s", static_cast<long long>(request.seq), e.what());
-    }
-    if (faults.active_at(static_cast<double>(request.seq) * c.scenario.governor.sample_time)) {
-      if (faults.drop()) {
-        FG_LOG_INFO("injected: answer %lld dropped", static_cast<long long>(request.seq));
-        continue;
-      }
-      if (const std::string how = faults.corrupt(&answer, faults_stack->model, faults_stack->law, map); !how.empty())
-        FG_LOG_INFO("injected: answer %lld corrupted (%s)", static_cast<long long>(request.seq), how.c_str());
-      std::this_thread::sleep_for(faults.latency());
-    }
-    try {
-      solutions->write(answer);
-    } catch (const dds::DdsError& e) {  // an injected NaN: the DDS boundary refuses it
-      FG_LOG_INFO("answer %lld not sent: %s", static_cast<long long>(request.seq), e.what());
-      continue;
-    }
-    ++answered;
-  }
-  FG_LOG_INFO("stopped: %llu requests answered, %llu solved, %llu refused, %llu samples rejected at the boundary",
-              static_cast<unsigned long long>(answered), static_cast<unsigned long long>(solved),
-              static_cast<unsigned long long>(refused), static_cast<unsigned long long>(requests->status().rejected));
+  NmpcService service(c, faults);
+  while (!stop_requested()) service.serve_expired();
+  service.report();
   return cli::kOk;
 }
 

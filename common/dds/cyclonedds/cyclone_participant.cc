@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -137,16 +138,30 @@ class CycloneWriter final : public detail::WriterBackend {
   std::atomic<std::uint64_t> written_{0};
 };
 
-// Liveliness transitions, counted by a listener (the status itself only holds current counts).
-struct LivelinessCounts {
+// What the reader's listener serves: liveliness transitions, counted (the status itself only holds
+// current counts), and ReaderOptions::on_data_available.
+struct ListenerState {
   std::atomic<int> alive{0};
   std::atomic<std::uint64_t> lost{0};
+  std::mutex data_available_mutex;
+  std::function<void()> on_data_available;  // empty once stopped
+  // Waits for a call in progress; none starts afterwards.
+  void stop_data_available() {
+    const std::lock_guard<std::mutex> lock(data_available_mutex);
+    on_data_available = nullptr;
+  }
 };
 
 void on_liveliness_changed(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
-  auto* counts = static_cast<LivelinessCounts*>(arg);
-  counts->alive = static_cast<int>(status.alive_count);
-  if (status.not_alive_count_change > 0) counts->lost += static_cast<std::uint64_t>(status.not_alive_count_change);
+  auto* state = static_cast<ListenerState*>(arg);
+  state->alive = static_cast<int>(status.alive_count);
+  if (status.not_alive_count_change > 0) state->lost += static_cast<std::uint64_t>(status.not_alive_count_change);
+}
+
+void on_data_available(dds_entity_t, void* arg) {
+  auto* state = static_cast<ListenerState*>(arg);
+  const std::lock_guard<std::mutex> lock(state->data_available_mutex);
+  if (state->on_data_available) state->on_data_available();
 }
 
 template <class T>
@@ -154,11 +169,13 @@ class CycloneReader final : public detail::ReaderBackend {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy,
                 const ReaderOptions& options)
-      : topic_name_(topic_name), options_(options), liveliness_(std::make_unique<LivelinessCounts>()),
+      : topic_name_(topic_name), options_(options), liveliness_(std::make_unique<ListenerState>()),
         drops_before_(deserialisation_drops(topic_name).count), drops_seen_(drops_before_) {
     const Qos qos(policy);
+    liveliness_->on_data_available = options.on_data_available;
     dds_listener_t* listener = dds_create_listener(liveliness_.get());
     dds_lset_liveliness_changed(listener, &on_liveliness_changed);
+    if (liveliness_->on_data_available) dds_lset_data_available(listener, &on_data_available);
     reader_ = dds_create_reader(participant, topic, qos.get(), listener);
     dds_delete_listener(listener);
     checked_entity(reader_, "creating a reader on " + topic_name);
@@ -167,6 +184,7 @@ class CycloneReader final : public detail::ReaderBackend {
     check(dds_waitset_attach(waitset_, condition_, 0), "attaching the read condition");
   }
   ~CycloneReader() override {
+    liveliness_->stop_data_available();
     dds_delete(waitset_);
     dds_delete(reader_);
   }
@@ -268,7 +286,7 @@ class CycloneReader final : public detail::ReaderBackend {
 
   std::string topic_name_;
   ReaderOptions options_;
-  std::unique_ptr<LivelinessCounts> liveliness_;
+  std::unique_ptr<ListenerState> liveliness_;
   dds_entity_t reader_ = 0;
   dds_entity_t waitset_ = 0;
   dds_entity_t condition_ = 0;

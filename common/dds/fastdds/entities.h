@@ -16,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -67,12 +68,18 @@ class ReaderEntity : public detail::ReaderBackend {
 
  private:
   // Liveliness changes come as events: the number of transitions to not-alive is only seen there.
+  // The same listener serves ReaderOptions::on_data_available.
   class LivelinessListener : public eprosima::fastdds::dds::DataReaderListener {
    public:
     void on_liveliness_changed(eprosima::fastdds::dds::DataReader* reader,
                                const eprosima::fastdds::dds::LivelinessChangedStatus& status) override;
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
+    // Waits for a call in progress; none starts afterwards (Fast DDS may still be delivering).
+    void stop_data_available();
     std::atomic<int> alive{0};
     std::atomic<std::uint64_t> lost{0};
+    std::mutex data_available_mutex;
+    std::function<void()> data_available;  // empty once stopped
   };
 
   std::shared_ptr<ParticipantCore> core_;

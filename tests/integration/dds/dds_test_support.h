@@ -23,6 +23,7 @@ inline constexpr std::chrono::seconds kSampleTimeout(10);
 // The first domain id of each test family; a family uses kFamily + its case index.
 namespace domains {
 inline constexpr int kRoundTrip = 10;       // 4 pairs x 8 types: 10..41
+inline constexpr int kDataAvailable = 42;   // 4 pairs: 42..45
 inline constexpr int kLateJoiner = 50;      // 4 pairs
 inline constexpr int kLargeMap = 60;        // 4 pairs
 inline constexpr int kKilledWriter = 70;    // 4 pairs

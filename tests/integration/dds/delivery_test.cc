@@ -1,11 +1,13 @@
 // Delivery guarantees across all four vendor pairs: a late joiner gets the latched obstacle map
 // within 2 s; a 1,000-obstacle map crosses intact; killing a writer process (kill -9) raises
-// deadline-missed within twice the deadline and liveliness-lost within twice the lease.
+// deadline-missed within twice the deadline and liveliness-lost within twice the lease; requests
+// answered on the delivery thread (ReaderOptions::on_data_available) arrive.
 #include "tests/integration/dds/dds_test_support.h"
 #include "tests/unit/dds/samples.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <csignal>
 #include <optional>
 #include <string>
@@ -134,6 +136,68 @@ TEST_P(DdsDelivery, KilledWriterRaisesDeadlineMissedAndLivelinessLost) {
   EXPECT_LE(*deadline_missed_after, 2 * kCommandDeadline);
   EXPECT_LE(*liveliness_lost_after, 2 * kLivelinessLease);
   EXPECT_EQ(reader->status().alive_writers, 0);
+}
+
+// ReaderOptions::on_data_available: a request answered on the thread that delivers it (take and
+// write there, as the nmpc service does) reaches the requester, every time; once the reader's
+// destruction has returned, no call comes any more although requests keep arriving.
+TEST_P(DdsDelivery, RequestsAnsweredOnTheDeliveryThreadArriveAndStopWithTheReader) {
+  const int domain_id = domains::kDataAvailable + GetParam();
+  auto requester = participant(pair().writer, domain_id, "requester");
+  auto answerer = participant(pair().reader, domain_id, "answerer");
+  auto requests = requester->writer<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply);
+  auto answers = requester->reader<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply);
+  auto replies = answerer->writer<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply);
+  std::atomic<Reader<NmpcRequest>*> incoming{nullptr};
+  std::atomic<int> calls{0};
+  ReaderOptions options;
+  options.on_data_available = [&] {
+    ++calls;
+    Reader<NmpcRequest>* reader = incoming.load();
+    if (reader == nullptr) return;
+    NmpcRequest request;
+    while (reader->take(request)) {
+      NmpcSolution reply = sample<NmpcSolution>();
+      reply.seq = request.seq;
+      replies->write(reply);
+    }
+  };
+  auto reader = answerer->reader<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply, {}, options);
+  incoming = reader.get();
+  ASSERT_TRUE(requests->wait_for_readers(1, kMatchTimeout));
+  ASSERT_TRUE(answers->wait_for_writers(1, kMatchTimeout));
+  ASSERT_TRUE(replies->wait_for_readers(1, kMatchTimeout));
+  NmpcRequest request = sample<NmpcRequest>();
+  for (std::int64_t seq = 1; seq <= 20; ++seq) {
+    request.seq = seq;
+    requests->write(request);
+    NmpcSolution reply;
+    std::optional<std::int64_t> answered;
+    const auto until = Clock::now() + kSampleTimeout;
+    while (answers->take_within(reply, until - Clock::now()))
+      if (reply.seq == seq) {
+        answered = reply.seq;
+        break;
+      }
+    ASSERT_EQ(answered, seq) << "request " << seq << " was not answered on the delivery thread";
+  }
+
+  std::atomic<bool> flooding{true};
+  std::thread flood([&] {
+    NmpcRequest more = sample<NmpcRequest>();
+    for (std::int64_t seq = 100; flooding; ++seq) {
+      more.seq = seq;
+      requests->write(more);
+      std::this_thread::sleep_for(milliseconds(1));
+    }
+  });
+  std::this_thread::sleep_for(milliseconds(50));
+  reader.reset();  // with deliveries coming
+  const int calls_after_destruction = calls.load();
+  std::this_thread::sleep_for(milliseconds(100));
+  flooding = false;
+  flood.join();
+  EXPECT_EQ(calls.load(), calls_after_destruction) << "a delivery came after the reader was destroyed";
 }
 
 std::string pair_case_name(const ::testing::TestParamInfo<int>& info) {
