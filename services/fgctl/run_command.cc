@@ -112,6 +112,21 @@ void forward(const cli::Args& args, const std::string& name, std::vector<std::st
   extra->push_back(args.get(name));
 }
 
+// --recorder-sched of fgctl run and fgctl record: true for batch; a usage error names a bad value.
+bool recorder_in_batch_class(const cli::Args& args, const std::string& command) {
+  const std::string value = args.get("recorder-sched");
+  if (value != "batch" && value != "normal")
+    throw cli::UsageError(command + ": --recorder-sched must be batch or normal, not '" + value + "'");
+  return value == "batch";
+}
+
+// Before the recorder's participant exists, so that its DDS threads inherit the class.
+void enter_recorder_class(bool batch, const char* progress_prefix, bool quiet) {
+  if (batch && !enter_batch_scheduling() && !quiet)
+    std::fprintf(stderr, "%s: the recorder stays in the normal scheduling class (SCHED_BATCH refused: %s)\n",
+                 progress_prefix, std::strerror(errno));
+}
+
 }  // namespace
 
 int run_command(int argc, char** argv, int first) {
@@ -185,9 +200,7 @@ int run_command(int argc, char** argv, int first) {
   const double timeout_s = args.has("timeout-s") ? args.get_double("timeout-s") : 120.0 + 10.0 * scenario.duration;
   const std::string out_dir = args.has("out") ? args.get("out") : "out/run-" + scenario.name + "-" + d.controller + "-" + stamp();
   const bool quiet = args.has("quiet");
-  const std::string recorder_sched = args.get("recorder-sched");
-  if (recorder_sched != "batch" && recorder_sched != "normal")
-    throw cli::UsageError("fgctl run: --recorder-sched must be batch or normal, not '" + recorder_sched + "'");
+  const bool recorder_batch = recorder_in_batch_class(args, "fgctl run");
   std::filesystem::create_directories(out_dir + "/logs");
 
   // Real time: the NMPC gets 0.3 Ts per step, so a command follows the previous one within Ts + 0.3 Ts
@@ -229,9 +242,7 @@ int run_command(int argc, char** argv, int first) {
   // fgctl's own threads (the recorder's DDS readers above all, the mission and the fault injector)
   // in SCHED_BATCH; the services start in the class fgctl had. What it takes off the lockstep cycle
   // is in docs/RESULTS.md (fgctl bench services runs both).
-  if (recorder_sched == "batch" && !enter_batch_scheduling() && !quiet)
-    std::fprintf(stderr, "run: the recorder stays in the normal scheduling class (SCHED_BATCH refused: %s)\n",
-                 std::strerror(errno));
+  enter_recorder_class(recorder_batch, "run", quiet);
   auto participant = dds::Participant::create(pc);
   TopicTap tap(*participant, vehicle);
   dds::QosOptions target_qos;
@@ -398,9 +409,7 @@ int record_command(int argc, char** argv, int first) {
                   {"quiet", "", "no progress on stderr", ""}});
   if (!args.parse(argc, argv, first)) return cli::kOk;
   if (!args.has("out")) throw cli::UsageError("fgctl record: --out FILE is required (see --help)");
-  const std::string recorder_sched = args.get("recorder-sched");
-  if (recorder_sched != "batch" && recorder_sched != "normal")
-    throw cli::UsageError("fgctl record: --recorder-sched must be batch or normal, not '" + recorder_sched + "'");
+  const bool recorder_batch = recorder_in_batch_class(args, "fgctl record");
   record::RecordHeader header;
   header.set_format_version(record::kRecordFormatVersion);
   header.set_created_unix_ns(system_now_ns());
@@ -427,9 +436,7 @@ int record_command(int argc, char** argv, int first) {
   (*header.mutable_vendors())["fgctl"] = dds::vendor_name(pc.vendor);
   const double duration = args.has("duration") ? args.get_double("duration") : -1.0;
   const bool quiet = args.has("quiet");
-  // As fgctl run's recorder: its wake-ups never preempt the system it records.
-  if (recorder_sched == "batch" && !enter_batch_scheduling() && !quiet)
-    std::fprintf(stderr, "record: staying in the normal scheduling class (SCHED_BATCH refused: %s)\n", std::strerror(errno));
+  enter_recorder_class(recorder_batch, "record", quiet);  // as fgctl run's: never preempting the system it records
   auto participant = dds::Participant::create(pc);
   TopicTap tap(*participant, args.get("vehicle"));
   record::RecordWriter recorder(args.get("out"), header);

@@ -214,6 +214,14 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   std::filesystem::remove_all(dir);
 }
 
+// Until the run in `dir` is flying (states recorded), at most 30 s.
+void wait_until_flying(const std::string& dir) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < until &&
+         (!std::filesystem::exists(dir + "/record.fgrec") || std::filesystem::file_size(dir + "/record.fgrec") < 20000))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+}
+
 // The scheduling class (field 41 of /proc/PID/task/TID/stat) of every thread of a process.
 std::set<int> thread_policies(pid_t pid) {
   std::set<int> policies;
@@ -244,11 +252,7 @@ TEST(FgctlRun, RecorderRunsInBatchClassAndServicesInTheNormalOne) {
           "4", "--scenario", sc.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Wait until the run is flying (states recorded), then look at fgctl and its children.
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < until &&
-         (!std::filesystem::exists(dir + "/record.fgrec") || std::filesystem::file_size(dir + "/record.fgrec") < 20000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  wait_until_flying(dir);  // then look at fgctl and its children
   const std::set<int> recorder = thread_policies(pid);
   std::vector<std::pair<std::string, std::set<int>>> services;
   std::istringstream children(shell("pgrep -P " + std::to_string(pid)));
@@ -275,11 +279,7 @@ TEST(FgctlRun, InterruptStopsEveryServiceAndKeepsTheRecord) {
           sc.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Wait until the run is flying (states recorded), then interrupt it.
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < until &&
-         (!std::filesystem::exists(dir + "/record.fgrec") || std::filesystem::file_size(dir + "/record.fgrec") < 20000))
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  wait_until_flying(dir);  // then interrupt it
   kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
