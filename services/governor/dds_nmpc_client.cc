@@ -90,12 +90,15 @@ Reply DdsNmpcClient::solve(const Request& request) {
   const double budget_s =
       request.deadline == Clock::time_point::max() ? 1e9 : std::chrono::duration<double>(request.deadline - sent).count();
   if (budget_s <= 0.0) return not_solved(control::nmpc::SqpStatus::kDeadline, "no time left for the NMPC");
-  const auto reported_dead = [&] {
+  // Why no solver is waited for: none alive by its vendor's word ("liveliness lost"), or none
+  // matched at all ("none matched": a killed service's writer is unmatched once its participant's
+  // lease ends), and no answer lately to prove one alive; empty while one is.
+  const auto reported_dead = [&]() -> std::string {
     const dds::ReaderStatus status = solutions_->status();
-    const bool heard = last_heard_ && Clock::now() - *last_heard_ < kProofOfLife;
-    return status.matched_writers > 0 && status.alive_writers == 0 && !heard;
+    if (status.alive_writers > 0 || (last_heard_ && Clock::now() - *last_heard_ < kProofOfLife)) return {};
+    return status.matched_writers == 0 ? "none matched" : "liveliness lost";
   };
-  bool probing = reported_dead();
+  bool probing = !reported_dead().empty();
   Clock::time_point deadline = probing ? std::min(request.deadline, sent + kProbeWindow) : request.deadline;
   const std::uint64_t map_version = map_version_();
   const dds::NmpcRequest message = to_message(request, vehicle_id_, map_version, budget_s);
@@ -121,8 +124,13 @@ Reply DdsNmpcClient::solve(const Request& request) {
     if (now >= deadline) {
       if (answers > 0) return without_solution();
       if (probing) {
-        ++counters_.solver_not_alive;
-        return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (liveliness lost)");
+        if (const std::string gone = reported_dead(); !gone.empty()) {
+          ++counters_.solver_not_alive;
+          return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (" + gone + ")");
+        }
+        probing = false;  // a solver matched or came alive during the probe: waited for as usual
+        deadline = request.deadline;
+        continue;
       }
       ++counters_.timeouts;
       last_wait_seconds_ = std::chrono::duration<double>(now - sent).count();
@@ -131,10 +139,10 @@ Reply DdsNmpcClient::solve(const Request& request) {
     }
     const auto left = deadline - now;
     if (!solutions_->take_within(answer, std::min<Clock::duration>(left, std::chrono::milliseconds(100)))) {
-      if (!probing && reported_dead()) {
+      if (const std::string gone = probing ? std::string() : reported_dead(); !gone.empty()) {
         if (answers > 0) return without_solution();
         ++counters_.solver_not_alive;
-        return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (liveliness lost)");
+        return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (" + gone + ")");
       }
       // Volatile request/reply: a request written while a solver was still matching is lost to it,
       // so an unanswered one is written again (answers are matched by seq).

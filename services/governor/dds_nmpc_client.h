@@ -3,8 +3,8 @@
 // the request's deadline. Algorithm 1 calls it exactly as it calls the in-process client. Every
 // answer is validated before use (seq, finite, map version, ξ(0) = x(k), input bounds, constraints
 // along ξ, dynamics); the first valid answer to the current request wins, so several NMPC replicas
-// may answer at once. A solver the vendor reports not alive (liveliness lost) is not waited for: it
-// is only probed, its request written and answers awaited briefly: an answer is proof of life, and
+// may answer at once. A solver the vendor reports not alive (liveliness lost), or none matched at
+// all (a killed one, once its lease ended), is not waited for: it is only probed, its request written and answers awaited briefly: an answer is proof of life, and
 // hand-back need not wait for the vendor's own liveliness to return.
 #include "common/dds/participant.h"
 #include "common/geometry/obstacle_map.h"

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 #include <memory>
 #include <mutex>
@@ -26,6 +27,8 @@ struct FakeSolver {
   std::chrono::milliseconds answer_after{0};
   bool hold_next = false;
   bool vendor_says_alive = false;
+  int matched = 1;          // solution writers matched
+  int unmatched_looks = 0;  // the next status() calls that report none matched, whatever `matched` says
   int requests = 0;
 
   void release() {
@@ -48,6 +51,7 @@ class RequestWriter final : public dds::detail::WriterBackend {
     answer.map_version = request.map_version;
     std::lock_guard<std::mutex> lock(solver_->mutex);
     ++solver_->requests;
+    if (solver_->matched == 0) return;  // no solver to read it
     if (solver_->hold_next) {
       solver_->held = answer;
       solver_->hold_next = false;
@@ -77,9 +81,11 @@ class SolutionReader final : public dds::detail::ReaderBackend {
     return true;
   }
   dds::ReaderStatus status() const override {
+    std::lock_guard<std::mutex> lock(solver_->mutex);
     dds::ReaderStatus s;
-    s.matched_writers = 1;
-    s.alive_writers = solver_->vendor_says_alive ? 1 : 0;
+    s.matched_writers = solver_->unmatched_looks > 0 ? 0 : solver_->matched;
+    solver_->unmatched_looks = std::max(0, solver_->unmatched_looks - 1);
+    s.alive_writers = solver_->vendor_says_alive && s.matched_writers > 0 ? 1 : 0;
     return s;
   }
   bool wait_for_writers(int, std::chrono::nanoseconds) override { return true; }
@@ -132,6 +138,34 @@ TEST_F(DdsNmpcClientTest, ASilentSolverReportedNotAliveIsNotWaitedFor) {
   EXPECT_EQ(reply.reason, "the NMPC service is not alive (liveliness lost)");
   EXPECT_EQ(solver_.requests, 1);  // the probe was written
   EXPECT_EQ(client_.counters().solver_not_alive, 1u);
+  EXPECT_EQ(client_.counters().timeouts, 0u);
+}
+
+// A killed solver's writer is unmatched once its lease ended: no step waits the deadline for it,
+// the last answer's proof of life over (seen: 15 ms timeouts on every step of a real-time run once
+// Cyclone dropped the killed nmpc's participant).
+TEST_F(DdsNmpcClientTest, ASolverNoLongerMatchedIsNotWaitedFor) {
+  solver_.vendor_says_alive = true;
+  EXPECT_EQ(client_.solve(request(1, 5000ms)).reason, "did not converge");
+  solver_.matched = 0;
+  EXPECT_EQ(client_.solve(request(2, 5000ms)).reason, "the NMPC service went away (none matched)");
+  std::this_thread::sleep_for(600ms);  // longer than an answer proves the solver alive
+  const auto started = Clock::now();
+  const Reply reply = client_.solve(request(3, 5000ms));
+  EXPECT_LT(Clock::now() - started, 1000ms);  // not the 5 s deadline (a bound no load reaches)
+  EXPECT_EQ(reply.reason, "the NMPC service is not alive (none matched)");
+  EXPECT_EQ(client_.counters().solver_not_alive, 2u);
+  EXPECT_EQ(client_.counters().timeouts, 0u);
+}
+
+// A solver that matches while it is probed is waited for as a live one.
+TEST_F(DdsNmpcClientTest, ASolverMatchingDuringTheProbeIsWaitedFor) {
+  solver_.vendor_says_alive = true;
+  solver_.unmatched_looks = 1;  // unmatched as the step starts, matched when the probe ends
+  solver_.answer_after = 20ms;  // later than a probe waits
+  const Reply reply = client_.solve(request(1, 5000ms));
+  EXPECT_EQ(reply.reason, "did not converge");
+  EXPECT_EQ(client_.counters().solver_not_alive, 0u);
   EXPECT_EQ(client_.counters().timeouts, 0u);
 }
 
