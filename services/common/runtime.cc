@@ -1,10 +1,13 @@
 #include "services/common/runtime.h"
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <exception>
 #include <iostream>
+#include <sched.h>
 
 namespace fg::services {
 namespace {
@@ -14,6 +17,23 @@ std::string g_service = "fg";
 LogLevel g_level = LogLevel::kInfo;
 
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
+
+// --rt-priority: the calling thread, and so every thread the service creates after it (its DDS
+// participant's among them), in SCHED_FIFO at `priority`; 0 keeps the class it was started in. A
+// refusal (no CAP_SYS_NICE, RLIMIT_RTPRIO) leaves the service running, and says so.
+void enter_fifo_class(int priority) {
+  if (priority == 0) return;
+  if (priority < sched_get_priority_min(SCHED_FIFO) || priority > sched_get_priority_max(SCHED_FIFO))
+    throw cli::UsageError("--rt-priority: must be 0 (the class the service was started in) or a SCHED_FIFO priority 1..99, not " +
+                          std::to_string(priority));
+  struct sched_param param {};
+  param.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0)
+    FG_LOG_WARN("--rt-priority %d: SCHED_FIFO refused (%s); the service keeps its scheduling class", priority,
+                std::strerror(errno));
+  else
+    FG_LOG_INFO("SCHED_FIFO at priority %d", priority);
+}
 
 const char* level_name(LogLevel level) {
   switch (level) {
@@ -75,7 +95,8 @@ std::vector<cli::OptionSpec> standard_options() {
           {"dds-vendor", "NAME", "cyclonedds | fastdds (default: $FG_DDS_VENDOR, else cyclonedds)", ""},
           {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
           {"vehicle", "ID", "vehicle id (the key of every topic)", "uav0"},
-          {"log-level", "LEVEL", "error | warn | info | debug", "info"}};
+          {"log-level", "LEVEL", "error | warn | info | debug", "info"},
+          {"rt-priority", "P", "run every thread of the service in SCHED_FIFO at priority P (1..99); 0: the class it was started in", "0"}};
 }
 
 dds::QosOptions writer_options() {
@@ -86,6 +107,7 @@ dds::QosOptions writer_options() {
 
 ServiceContext make_context(const cli::Args& args, const std::string& service) {
   Log::configure(service, Log::parse_level(args.get("log-level")));
+  enter_fifo_class(args.get_int("rt-priority"));  // before the participant creates its threads
   if (!args.has("scenario")) throw cli::UsageError(service + ": --scenario FILE is required (see --help)");
   ServiceContext c;
   c.scenario = config::load_scenario_file(args.get("scenario"));
@@ -109,7 +131,8 @@ int run_service(const std::string& service, int argc, char** argv, int (*body)(i
     install_stop_handlers();
     return body(argc, argv);
   } catch (const cli::UsageError& e) {
-    std::cerr << service << ": " << e.what() << '\n';
+    const std::string what = e.what();  // cli::Args names the service itself
+    std::cerr << (what.rfind(service + ": ", 0) == 0 ? what : service + ": " + what) << '\n';
     return cli::kUsage;
   } catch (const config::ScenarioError& e) {
     std::cerr << service << ": " << e.what() << '\n';

@@ -1,6 +1,6 @@
 #pragma once
 // What every service shares: the standard options (--scenario, --domain, --dds-vendor, --dds-config,
-// --vehicle, --log-level), logging with levels to stderr, and a clean stop on SIGINT/SIGTERM.
+// --vehicle, --log-level, --rt-priority), logging with levels to stderr, and a clean stop on SIGINT/SIGTERM.
 #include "common/cli/args.h"
 #include "common/config/scenario.h"
 #include "common/dds/participant.h"

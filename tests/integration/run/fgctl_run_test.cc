@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -222,9 +223,10 @@ void wait_until_flying(const std::string& dir) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
 }
 
-// The scheduling class (field 41 of /proc/PID/task/TID/stat) of every thread of a process.
-std::set<int> thread_policies(pid_t pid) {
-  std::set<int> policies;
+// The scheduling class and real-time priority (fields 41 and 40 of /proc/PID/task/TID/stat) of
+// every thread of a process.
+std::set<std::pair<int, int>> thread_classes(pid_t pid) {
+  std::set<std::pair<int, int>> classes;
   std::error_code error;
   for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", error)) {
     std::ifstream stat(task.path() / "stat");
@@ -233,38 +235,77 @@ std::set<int> thread_policies(pid_t pid) {
     if (after_name == std::string::npos) continue;
     std::istringstream fields(text.substr(after_name + 2));  // field 3 (state) onwards
     std::string field;
-    for (int f = 3; f <= 41 && fields >> field; ++f)
-      if (f == 41) policies.insert(std::stoi(field));
+    int priority = -1;
+    for (int f = 3; f <= 41 && fields >> field; ++f) {
+      if (f == 40) priority = std::stoi(field);
+      if (f == 41) classes.insert({std::stoi(field), priority});
+    }
   }
-  return policies;
+  return classes;
 }
 
-// The recorder (fgctl run's own threads, DDS ones included) in SCHED_BATCH, every service it
-// starts in the class fgctl had (SCHED_OTHER here): a service that inherited the recorder's class
-// would lose its wake-ups.
-TEST(FgctlRun, RecorderRunsInBatchClassAndServicesInTheNormalOne) {
-  const std::string dir = temp_dir("sched");
-  const std::string sc = scenario("paper_fig3");  // before fork: the child only calls execl
+// The scheduling classes of fgctl run's processes, looked at while `args` fly: fgctl's own, and
+// each service's by its name (/proc/PID/comm).
+struct RunClasses {
+  std::set<std::pair<int, int>> fgctl;
+  std::map<std::string, std::set<std::pair<int, int>>> services;
+  int exit_code = -1;
+};
+
+RunClasses classes_while_flying(const std::string& dir, std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  RunClasses r;
   const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
+  if (pid < 0) return r;
   if (pid == 0) {
-    execl(FG_FGCTL, FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--domain", "147", "--duration",
-          "4", "--scenario", sc.c_str(), "--out", dir.c_str(), static_cast<char*>(nullptr));
+    execv(FG_FGCTL, argv.data());
     _exit(127);
   }
   wait_until_flying(dir);  // then look at fgctl and its children
-  const std::set<int> recorder = thread_policies(pid);
-  std::vector<std::pair<std::string, std::set<int>>> services;
+  r.fgctl = thread_classes(pid);
   std::istringstream children(shell("pgrep -P " + std::to_string(pid)));
-  for (pid_t child; children >> child;)
-    services.emplace_back(shell("cat /proc/" + std::to_string(child) + "/comm"), thread_policies(child));
+  for (pid_t child; children >> child;) {
+    std::string name = shell("cat /proc/" + std::to_string(child) + "/comm");
+    name.erase(name.find_last_not_of('\n') + 1);
+    r.services[name] = thread_classes(child);
+  }
   int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  EXPECT_EQ(recorder, std::set<int>{SCHED_BATCH});
-  EXPECT_EQ(services.size(), 4u);
-  for (const auto& [name, policies] : services) EXPECT_EQ(policies, std::set<int>{SCHED_OTHER}) << name;
+  if (waitpid(pid, &status, 0) == pid && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  return r;
+}
+
+// The recorder (fgctl run's own threads, DDS ones included) in SCHED_BATCH; in real time the
+// control loop in SCHED_FIFO, the plant above the governor, every thread of both (a DDS thread
+// left in the normal class would queue their samples behind the CPU's other work); nmpc and
+// perception in the class fgctl had (SCHED_OTHER here): a service that inherited the recorder's
+// class would lose its wake-ups.
+TEST(FgctlRun, RecorderInBatchClassControlLoopInFifoTheOthersInTheNormalOne) {
+  const std::string dir = temp_dir("sched");
+  const RunClasses r = classes_while_flying(dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime",
+                                                  "--domain", "147", "--duration", "4", "--scenario",
+                                                  scenario("paper_fig3"), "--out", dir});
+  EXPECT_EQ(r.exit_code, 0);
+  using Classes = std::set<std::pair<int, int>>;
+  EXPECT_EQ(r.fgctl, (Classes{{SCHED_BATCH, 0}}));
+  ASSERT_EQ(r.services.size(), 4u);
+  EXPECT_EQ(r.services.at("fg_plant_sim"), (Classes{{SCHED_FIFO, 21}}));
+  EXPECT_EQ(r.services.at("fg_governor"), (Classes{{SCHED_FIFO, 20}}));
+  EXPECT_EQ(r.services.at("fg_nmpc"), (Classes{{SCHED_OTHER, 0}}));
+  EXPECT_EQ(r.services.at("fg_perception"), (Classes{{SCHED_OTHER, 0}}));
+  std::filesystem::remove_all(dir);
+}
+
+// --loop-priority 0: every service in fgctl's class, the loop too.
+TEST(FgctlRun, LoopPriorityZeroLeavesEveryServiceInTheNormalClass) {
+  const std::string dir = temp_dir("sched0");
+  const RunClasses r = classes_while_flying(dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime",
+                                                  "--loop-priority", "0", "--domain", "148", "--duration", "4",
+                                                  "--scenario", scenario("paper_fig3"), "--out", dir});
+  EXPECT_EQ(r.exit_code, 0);
+  ASSERT_EQ(r.services.size(), 4u);
+  for (const auto& [name, classes] : r.services) EXPECT_EQ(classes, (std::set<std::pair<int, int>>{{SCHED_OTHER, 0}})) << name;
   std::filesystem::remove_all(dir);
 }
 
