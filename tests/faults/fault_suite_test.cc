@@ -2,7 +2,8 @@
 // kills, freezes and restarts of services, a slow, lossy or lying NMPC, a late map — and the
 // numbers that say the loop stayed alive and safe: constraint violations, steps without a command,
 // the largest command gap in real time, fallback steps, and whether the final r* was reached after
-// the faults cleared. Every trial runs in its own private network namespace (netns_run.sh), on a
+// the faults cleared; in real time, one wake-up probe per CPU weighs each gap against what the
+// machine's host took meanwhile. Every trial runs in its own private network namespace (netns_run.sh), on a
 // domain of 180..232; the table goes to stdout and to $FG_FAULT_TABLE (default
 // <build>/tests/faults/fault_table.md), from where tests/faults/update_docs.sh copies it into docs/FAULTS.md.
 #include "common/record/topic_record.h"
@@ -19,12 +20,15 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <pthread.h>
 #include <optional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <time.h>
 #include <unistd.h>
 #include <vector>
 
@@ -69,11 +73,97 @@ struct Outcome {
   double gap_state_interval_s = 0.0;
   double gap_governor_step_s = 0.0;
   double gap_at_s = 0.0;           // the simulated time of the step whose command ended it (k Ts)
+  // Real time: every gap over 1.5 Ts, as the source times (CLOCK_REALTIME ns) of its two commands,
+  // and how many of them stay over 1.5 Ts without the machine's stall in them (WakeupProbe).
+  std::vector<std::pair<long long, long long>> gaps_over;
+  std::pair<long long, long long> gap_window_ns{0, 0};  // the largest gap's
+  double gap_machine_stall_s = 0.0;  // the probe's largest stall within the largest gap
+  int gaps_over_beyond_stalls = 0;
   long fallback_steps = 0;         // POSS backup (Algorithm 1, lines 30-40)
   long degraded_steps = 0;         // the degraded mode's ERG+PSC
   long nmpc_steps = 0;
   bool reached_final = false;
   double final_error_m = 0.0;
+};
+
+// The machine itself, probed during the real-time trials: on each CPU a thread pinned to it, in
+// SCHED_FIFO at priority 30 (above the loop's: plant 21, governor 20), that sleeps 5 ms periods and
+// records how late each wake-up comes. Nothing of the guest's own at a lower priority can delay it,
+// so a wake-up s late is time that the threads on that CPU may have lost, whatever their class:
+// the virtual machine's host taking the CPU (seen: up to 23 ms while the loop ran, 6.8 ms idle).
+// Which CPU the loop's thread was on is not known, so a gap's machine stall is the largest on any
+// CPU: an upper bound of what the machine took from it. A command gap over 1.5 Ts that is within
+// 1.5 Ts without that stall is counted as the machine's; one still over is the system's.
+class WakeupProbe {
+ public:
+  explicit WakeupProbe(int cpu) : cpu_(cpu), thread_([this] { run(); }) {}
+  ~WakeupProbe() {
+    stop_ = true;
+    thread_.join();
+  }
+  WakeupProbe(const WakeupProbe&) = delete;
+  WakeupProbe& operator=(const WakeupProbe&) = delete;
+
+  // The largest part of one stall (a wake-up's lateness) inside [from_ns, to_ns], CLOCK_REALTIME, s.
+  double largest_stall_within(long long from_ns, long long to_ns) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    long long largest = 0;
+    for (const auto& [due_ns, late_ns] : stalls_)
+      largest = std::max(largest, std::min(to_ns, due_ns + late_ns) - std::max(from_ns, due_ns));
+    return 1e-9 * static_cast<double>(largest);
+  }
+  // One table cell: wake-ups, how many came more than 3 ms / 10 ms late, and the latest.
+  std::string summary() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    long over_3ms = 0, over_10ms = 0;
+    long long latest = 0;
+    for (const auto& stall : stalls_) {
+      over_3ms += stall.second > 3'000'000;
+      over_10ms += stall.second > 10'000'000;
+      latest = std::max(latest, stall.second);
+    }
+    char text[224];
+    std::snprintf(text, sizeof text, "CPU %d%s%s: %ld wake-ups, %ld more than 3 ms late, %ld more than 10 ms, the latest %.1f ms",
+                  cpu_, fifo_ ? "" : " (SCHED_FIFO refused: in the normal class)", pinned_ ? "" : " (not pinned)", wakeups_,
+                  over_3ms, over_10ms, 1e-6 * static_cast<double>(latest));
+    return text;
+  }
+
+ private:
+  static long long ns(const timespec& t) { return static_cast<long long>(t.tv_sec) * 1'000'000'000LL + t.tv_nsec; }
+  void run() {
+    struct sched_param param {};
+    param.sched_priority = 30;
+    fifo_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+    cpu_set_t cpus;
+    CPU_ZERO(&cpus);
+    CPU_SET(cpu_, &cpus);
+    pinned_ = pthread_setaffinity_np(pthread_self(), sizeof cpus, &cpus) == 0;
+    constexpr long long kPeriodNs = 5'000'000;
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    long long due = ns(now);
+    while (!stop_) {
+      due += kPeriodNs;
+      const timespec until{static_cast<time_t>(due / 1'000'000'000LL), static_cast<long>(due % 1'000'000'000LL)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &until, nullptr);
+      timespec woke{}, wall{};
+      clock_gettime(CLOCK_MONOTONIC, &woke);
+      clock_gettime(CLOCK_REALTIME, &wall);
+      const long long late = ns(woke) - due;
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++wakeups_;
+      if (late > 1'000'000) stalls_.emplace_back(ns(wall) - late, late);  // (due, lateness), wall clock
+      if (late > kPeriodNs) due = ns(woke);  // no burst of catch-up wake-ups
+    }
+  }
+  mutable std::mutex mutex_;
+  std::vector<std::pair<long long, long long>> stalls_;  // late by more than 1 ms
+  long wakeups_ = 0;
+  int cpu_;
+  bool fifo_ = false, pinned_ = false;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;  // last: starts once the rest is built
 };
 
 Outcome run_trial(const Trial& t, const std::string& dir) {
@@ -138,6 +228,7 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   if (t.mode == "realtime")
     for (auto it = command_written.begin(); it != command_written.end() && std::next(it) != command_written.end(); ++it) {
       const double gap = 1e-9 * static_cast<double>(std::next(it)->second - it->second);
+      if (gap > 1.5 * kTs) o.gaps_over.emplace_back(it->second, std::next(it)->second);
       if (gap <= o.max_command_gap_s) continue;
       o.max_command_gap_s = gap;
       const long k = std::next(it)->first;
@@ -146,6 +237,7 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
                                    : 0.0;
       o.gap_governor_step_s = governor_step_s.count(k) ? governor_step_s[k] : 0.0;
       o.gap_at_s = static_cast<double>(k) * kTs;
+      o.gap_window_ns = {it->second, std::next(it)->second};
     }
   o.completed = o.exit_code == 0 || o.exit_code == 4;
   return o;
@@ -244,20 +336,40 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
   return t;
 }
 
-// Runs `trials` in `parallel` workers; each trial's namespace and domain are its own.
-std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string& root, int parallel) {
+using WakeupProbes = std::vector<std::unique_ptr<WakeupProbe>>;  // one per CPU
+
+// The largest stall any CPU's probe saw within [from_ns, to_ns], s.
+double machine_stall_within(const WakeupProbes& probes, long long from_ns, long long to_ns) {
+  double largest = 0.0;
+  for (const auto& probe : probes) largest = std::max(largest, probe->largest_stall_within(from_ns, to_ns));
+  return largest;
+}
+
+// A real-time trial's gaps against the machine's stalls seen meanwhile.
+void weigh_against_machine(const WakeupProbes& probes, Outcome* o) {
+  o->gap_machine_stall_s = machine_stall_within(probes, o->gap_window_ns.first, o->gap_window_ns.second);
+  for (const auto& [from, to] : o->gaps_over)
+    o->gaps_over_beyond_stalls += 1e-9 * static_cast<double>(to - from) - machine_stall_within(probes, from, to) > 1.5 * kTs;
+}
+
+// Runs `trials` in `parallel` workers; each trial's namespace and domain are its own. With a
+// `probes`, each trial's gaps are weighed against the machine's stalls.
+std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string& root, int parallel,
+                             const WakeupProbes* probes = nullptr) {
   std::vector<Outcome> outcomes(trials.size());
   std::atomic<std::size_t> next{0};
   std::mutex print;
   auto worker = [&] {
     for (std::size_t i; (i = next++) < trials.size();) {
       outcomes[i] = run_trial(trials[i], root + "/trial" + std::to_string(trials[i].id));
+      if (probes) weigh_against_machine(*probes, &outcomes[i]);
       std::lock_guard<std::mutex> lock(print);
-      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f, at %.2f s) "
+      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f, "
+                  "machine stall %.3f, at %.2f s) "
                   "fallback %ld degraded %ld final r* %s (%.3f m):%s\n",
                   trials[i].id, trials[i].mode.c_str(), trials[i].seed, outcomes[i].exit_code, outcomes[i].violations,
                   outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].gap_state_interval_s,
-                  outcomes[i].gap_governor_step_s, outcomes[i].gap_at_s, outcomes[i].fallback_steps,
+                  outcomes[i].gap_governor_step_s, outcomes[i].gap_machine_stall_s, outcomes[i].gap_at_s, outcomes[i].fallback_steps,
                   outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
                   outcomes[i].final_error_m, trials[i].flags.c_str());
       std::fflush(stdout);
@@ -300,7 +412,15 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   // Lockstep trials two at a time (2 cores); real-time ones one at a time, so that the wall clock
   // measures the system and not a queue for the CPU.
   std::vector<Outcome> outcomes = run_all(lockstep_trials, root, 2);
-  const std::vector<Outcome> rt = run_all(realtime_trials, root, 1);
+  std::string probe_summary;
+  std::vector<Outcome> rt;
+  {
+    WakeupProbes probes;
+    for (int cpu = 0; cpu < std::min(8, static_cast<int>(std::thread::hardware_concurrency())); ++cpu)
+      probes.push_back(std::make_unique<WakeupProbe>(cpu));
+    rt = run_all(realtime_trials, root, 1, &probes);
+    for (const auto& probe : probes) probe_summary += (probe_summary.empty() ? "" : "; ") + probe->summary();
+  }
   outcomes.insert(outcomes.end(), rt.begin(), rt.end());
   std::vector<Trial> trials = lockstep_trials;
   trials.insert(trials.end(), realtime_trials.begin(), realtime_trials.end());
@@ -312,8 +432,8 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   std::map<std::string, int> kinds;
   std::vector<std::string> failures;  // reported after the table, so that the end of a long log names them
   long violations = 0, without_command_lockstep = 0, without_command_realtime = 0, fallback = 0, degraded = 0,
-       reached = 0, failed_runs = 0, gaps_over = 0;
-  double gap = 0.0, gap_state_interval = 0.0, gap_governor_step = 0.0, gap_at = 0.0;
+       reached = 0, failed_runs = 0, gaps_over = 0, gaps_over_beyond_stalls = 0;
+  double gap = 0.0, gap_state_interval = 0.0, gap_governor_step = 0.0, gap_machine_stall = 0.0, gap_at = 0.0;
   std::string gap_trial;  // the faults of the trial with the largest gap
   for (std::size_t i = 0; i < trials.size(); ++i) {
     for (const auto& k : trials[i].kinds) ++kinds[k];
@@ -329,10 +449,12 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
       gap = o.max_command_gap_s;
       gap_state_interval = o.gap_state_interval_s;
       gap_governor_step = o.gap_governor_step_s;
+      gap_machine_stall = o.gap_machine_stall_s;
       gap_at = o.gap_at_s;
       gap_trial = "trial " + std::to_string(trials[i].id) + ":" + trials[i].flags;
     }
     gaps_over += realtime_trial && o.max_command_gap_s > 1.5 * kTs;
+    gaps_over_beyond_stalls += realtime_trial && o.gaps_over_beyond_stalls > 0;
     const std::string trial = "trial " + std::to_string(trials[i].id) + " (" + trials[i].mode + "," + trials[i].flags + "): ";
     if (!o.completed) failures.push_back(trial + "did not complete, exit " + std::to_string(o.exit_code) + "; its output ends\n" + tail(o.output, 8));
     if (o.violations != 0) failures.push_back(trial + std::to_string(o.violations) + " constraint violations");
@@ -356,7 +478,13 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
         << gap_state_interval * 1e3 << " ms / " << gap_governor_step * 1e3 << " ms (Ts = " << kTs * 1e3
         << " ms, NMPC deadline " << kRealTimeDeadlineMs << " ms) |\n";
   table << "| the largest gap: when, and its trial's faults | t = " << gap_at << " s; " << gap_trial << " |\n";
+  table << "| the largest gap's machine stall (the wake-up probes' largest lateness within it, any CPU) | "
+        << gap_machine_stall * 1e3 << " ms |\n";
   table << "| real-time trials with a gap over 1.5 Ts | " << gaps_over << " of " << realtime << " |\n";
+  table << "| real-time trials with a gap over 1.5 Ts even without the machine's stall within it | "
+        << gaps_over_beyond_stalls << " of " << realtime << " |\n";
+  table << "| the machine during the real-time trials (wake-up probes: one per CPU, SCHED_FIFO 30, above the loop, 5 ms periods) | "
+        << probe_summary << " |\n";
   table << "| fallback steps (POSS) | " << fallback << " |\n";
   table << "| degraded-mode steps (ERG+PSC) | " << degraded << " |\n";
   table << "| trials that reached the final r* within 0.05 m | " << reached << " of " << trials.size() << " |\n";

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Copies the fault suite's table (written by fault_suite_test to <build>/tests/faults/fault_table.md)
 # into docs/FAULTS.md between the "fault-table" markers, and its rows other than the per-kind fault
-# counts and the largest gap's trial (its flags) into README.md between the "fault-summary" markers.
+# counts, the largest gap's trial (its flags) and the per-CPU wake-up probes into README.md between
+# the "fault-summary" markers.
 #   tests/faults/update_docs.sh BUILD_DIR
 set -eu
 if [ "$#" -ne 1 ]; then
@@ -16,7 +17,7 @@ trap 'rm -f "$summary"' EXIT
 {
   echo "The last fault suite (\`ctest -L faults\`; every fault kind and count in docs/FAULTS.md):"
   echo
-  grep -v -e '^| faults: ' -e '^| the largest gap: when' "$table"
+  grep -v -e '^| faults: ' -e '^| the largest gap: when' -e '^| the machine during' "$table"
 } > "$summary"
 # between DOC BEGIN-MARKER END-MARKER FILE: replaces what lies between the two marker lines.
 between() {
