@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 namespace fg::services {
 namespace {
@@ -24,6 +26,14 @@ double parse_number(const std::string& text, const std::string& flag) {
   return value;
 }
 
+// "A" or "A-B", the value of --flag: {A, B}, or {A, end_of(A)} for "A" alone.
+template <class EndOf>
+std::pair<double, double> parse_range(const std::string& text, const std::string& flag, EndOf end_of) {
+  const auto dash = text.find('-');
+  const double from = parse_number(text.substr(0, dash), flag);
+  return {from, dash == std::string::npos ? end_of(from) : parse_number(text.substr(dash + 1), flag)};
+}
+
 double parse_probability(const std::string& text, const std::string& flag) {
   const double p = parse_number(text, flag);
   if (p < 0.0 || p > 1.0) throw cli::UsageError("--" + flag + ": the probability must be in [0, 1]");
@@ -33,9 +43,7 @@ double parse_probability(const std::string& text, const std::string& flag) {
 }  // namespace
 
 void parse_latency(const std::string& text, AnswerFaultSettings* s) {
-  const auto dash = text.find('-');
-  s->latency_min_ms = parse_number(text.substr(0, dash), "inject-latency-ms");
-  s->latency_max_ms = dash == std::string::npos ? s->latency_min_ms : parse_number(text.substr(dash + 1), "inject-latency-ms");
+  std::tie(s->latency_min_ms, s->latency_max_ms) = parse_range(text, "inject-latency-ms", [](double a) { return a; });
   if (s->latency_min_ms < 0.0 || s->latency_max_ms < s->latency_min_ms)
     throw cli::UsageError("--inject-latency-ms: want A or A-B with 0 <= A <= B");
 }
@@ -54,10 +62,8 @@ void parse_corruption(const std::string& text, AnswerFaultSettings* s) {
 }
 
 void parse_window(const std::string& text, AnswerFaultSettings* s) {
-  const auto dash = text.find('-');
-  s->window_from_s = parse_number(text.substr(0, dash), "inject-window");
-  s->window_to_s = dash == std::string::npos ? std::numeric_limits<double>::infinity()
-                                             : parse_number(text.substr(dash + 1), "inject-window");
+  std::tie(s->window_from_s, s->window_to_s) =
+      parse_range(text, "inject-window", [](double) { return std::numeric_limits<double>::infinity(); });  // from A on
   if (s->window_from_s < 0.0 || s->window_to_s <= s->window_from_s)
     throw cli::UsageError("--inject-window: want A-B or A (seconds of simulated time) with 0 <= A < B");
 }

@@ -6,6 +6,7 @@
 #include "common/dds/cyclonedds/cyclone_log.h"
 #include "common/dds/cyclonedds/cyclone_types.h"
 #include "common/dds/qos.h"
+#include "common/dds/stoppable_callback.h"
 #include "common/dds/validate.h"
 
 #include <atomic>
@@ -141,15 +142,10 @@ class CycloneWriter final : public detail::WriterBackend {
 // What the reader's listener serves: liveliness transitions, counted (the status itself only holds
 // current counts), and ReaderOptions::on_data_available.
 struct ListenerState {
+  explicit ListenerState(std::function<void()> callback) : data_available(std::move(callback)) {}
   std::atomic<int> alive{0};
   std::atomic<std::uint64_t> lost{0};
-  std::mutex data_available_mutex;
-  std::function<void()> on_data_available;  // empty once stopped
-  // Waits for a call in progress; none starts afterwards.
-  void stop_data_available() {
-    const std::lock_guard<std::mutex> lock(data_available_mutex);
-    on_data_available = nullptr;
-  }
+  detail::StoppableCallback data_available;
 };
 
 void on_liveliness_changed(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
@@ -158,24 +154,19 @@ void on_liveliness_changed(dds_entity_t, const dds_liveliness_changed_status_t s
   if (status.not_alive_count_change > 0) state->lost += static_cast<std::uint64_t>(status.not_alive_count_change);
 }
 
-void on_data_available(dds_entity_t, void* arg) {
-  auto* state = static_cast<ListenerState*>(arg);
-  const std::lock_guard<std::mutex> lock(state->data_available_mutex);
-  if (state->on_data_available) state->on_data_available();
-}
+void on_data_available(dds_entity_t, void* arg) { static_cast<ListenerState*>(arg)->data_available(); }
 
 template <class T>
 class CycloneReader final : public detail::ReaderBackend {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy,
                 const ReaderOptions& options)
-      : topic_name_(topic_name), options_(options), liveliness_(std::make_unique<ListenerState>()),
+      : topic_name_(topic_name), options_(options), listener_state_(std::make_unique<ListenerState>(options.on_data_available)),
         drops_before_(deserialisation_drops(topic_name).count), drops_seen_(drops_before_) {
     const Qos qos(policy);
-    liveliness_->on_data_available = options.on_data_available;
-    dds_listener_t* listener = dds_create_listener(liveliness_.get());
+    dds_listener_t* listener = dds_create_listener(listener_state_.get());
     dds_lset_liveliness_changed(listener, &on_liveliness_changed);
-    if (liveliness_->on_data_available) dds_lset_data_available(listener, &on_data_available);
+    if (listener_state_->data_available.was_set()) dds_lset_data_available(listener, &on_data_available);
     reader_ = dds_create_reader(participant, topic, qos.get(), listener);
     dds_delete_listener(listener);
     checked_entity(reader_, "creating a reader on " + topic_name);
@@ -184,7 +175,7 @@ class CycloneReader final : public detail::ReaderBackend {
     check(dds_waitset_attach(waitset_, condition_, 0), "attaching the read condition");
   }
   ~CycloneReader() override {
-    liveliness_->stop_data_available();
+    listener_state_->data_available.stop();
     dds_delete(waitset_);
     dds_delete(reader_);
   }
@@ -232,9 +223,9 @@ class CycloneReader final : public detail::ReaderBackend {
     check(dds_get_requested_deadline_missed_status(reader_, &deadline), "reading the deadline status of", topic_name_);
     check(dds_get_sample_lost_status(reader_, &lost), "reading the sample-lost status of", topic_name_);
     out.matched_writers = static_cast<int>(matched.current_count);
-    out.alive_writers = liveliness_->alive.load();
+    out.alive_writers = listener_state_->alive.load();
     out.deadline_missed = deadline.total_count;
-    out.liveliness_lost = liveliness_->lost.load();
+    out.liveliness_lost = listener_state_->lost.load();
     out.sample_lost = lost.total_count;
     // Samples Cyclone dropped while deserialising (out-of-range enum, over-long sequence or string)
     // never reach accept(): they are counted from its log, since this reader was created.
@@ -286,7 +277,7 @@ class CycloneReader final : public detail::ReaderBackend {
 
   std::string topic_name_;
   ReaderOptions options_;
-  std::unique_ptr<ListenerState> liveliness_;
+  std::unique_ptr<ListenerState> listener_state_;
   dds_entity_t reader_ = 0;
   dds_entity_t waitset_ = 0;
   dds_entity_t condition_ = 0;

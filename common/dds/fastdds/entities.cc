@@ -92,23 +92,15 @@ void ReaderEntity::LivelinessListener::on_liveliness_changed(fdds::DataReader* /
   if (status.not_alive_count_change > 0) lost += static_cast<std::uint64_t>(status.not_alive_count_change);
 }
 
-void ReaderEntity::LivelinessListener::on_data_available(fdds::DataReader* /*reader*/) {
-  const std::lock_guard<std::mutex> lock(data_available_mutex);
-  if (data_available) data_available();
-}
-
-void ReaderEntity::LivelinessListener::stop_data_available() {
-  const std::lock_guard<std::mutex> lock(data_available_mutex);
-  data_available = nullptr;
-}
+void ReaderEntity::LivelinessListener::on_data_available(fdds::DataReader* /*reader*/) { data_available(); }
 
 ReaderEntity::ReaderEntity(std::shared_ptr<ParticipantCore> core, fdds::Topic* topic, const QosPolicy& policy,
                            const ReaderOptions& options)
     : core_(std::move(core)),
       topic_name_(topic->get_name()),
       options_(options),
-      infinite_lease_(!policy.liveliness_lease.has_value()) {
-  liveliness_.data_available = options.on_data_available;
+      infinite_lease_(!policy.liveliness_lease.has_value()),
+      liveliness_(options.on_data_available) {
   fdds::StatusMask mask = fdds::StatusMask::liveliness_changed();
   if (options.on_data_available) mask << fdds::StatusMask::data_available();
   reader_ = core_->subscriber()->create_datareader(topic, reader_qos(policy), &liveliness_, mask);
@@ -116,7 +108,7 @@ ReaderEntity::ReaderEntity(std::shared_ptr<ParticipantCore> core, fdds::Topic* t
 }
 
 ReaderEntity::~ReaderEntity() {
-  liveliness_.stop_data_available();
+  liveliness_.data_available.stop();
   reader_->set_listener(nullptr);
   core_->subscriber()->delete_datareader(reader_);
 }

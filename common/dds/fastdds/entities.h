@@ -7,6 +7,7 @@
 #include "common/dds/fastdds/type_bindings.h"
 #include "common/dds/participant.h"
 #include "common/dds/qos.h"
+#include "common/dds/stoppable_callback.h"
 #include "common/dds/validate.h"
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -71,15 +72,13 @@ class ReaderEntity : public detail::ReaderBackend {
   // The same listener serves ReaderOptions::on_data_available.
   class LivelinessListener : public eprosima::fastdds::dds::DataReaderListener {
    public:
+    explicit LivelinessListener(std::function<void()> callback) : data_available(std::move(callback)) {}
     void on_liveliness_changed(eprosima::fastdds::dds::DataReader* reader,
                                const eprosima::fastdds::dds::LivelinessChangedStatus& status) override;
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
-    // Waits for a call in progress; none starts afterwards (Fast DDS may still be delivering).
-    void stop_data_available();
     std::atomic<int> alive{0};
     std::atomic<std::uint64_t> lost{0};
-    std::mutex data_available_mutex;
-    std::function<void()> data_available;  // empty once stopped
+    detail::StoppableCallback data_available;  // stopped before the reader goes (Fast DDS may still be delivering)
   };
 
   std::shared_ptr<ParticipantCore> core_;
