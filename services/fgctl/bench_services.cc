@@ -74,9 +74,21 @@ std::vector<std::pair<std::string, double>> read_resources(const std::string& pa
   return rss;
 }
 
+// A lockstep run again with one setting of fgctl run changed, for what that setting takes off the
+// cycle; none: fgctl run as shipped.
+struct Variant {
+  std::string label;               // after the vendor in the table
+  std::string dir_suffix;
+  std::vector<std::string> flags;  // added to fgctl run's
+};
+const Variant kAsShipped{};
+const Variant kRecorderNormal{", recorder in the normal class", "-recorder-normal", {"--recorder-sched", "normal"}};
+const Variant kLoopFifo{", loop in SCHED_FIFO", "-loop-fifo", {"--loop-priority", "20"}};
+
 struct DdsRun {
   std::string vendor, mode;
-  bool recorder_normal = false;  // the recorder in the normal scheduling class, not fgctl run's SCHED_BATCH
+  Variant variant;
+  bool is_variant() const { return !variant.flags.empty(); }
   record::RunSummary summary;
   std::vector<std::pair<std::string, double>> rss;  // per service
   int exit_code = -1;
@@ -88,7 +100,8 @@ int bench_services(int argc, char** argv, int first) {
   cli::Args args("fgctl bench services",
                  "The four services over DDS beside the in-process loop: `fgctl sim` once, then `fgctl run`\n"
                  "in lockstep for each vendor (and for the first once more with the recorder in the normal\n"
-                 "scheduling class, not SCHED_BATCH) and once in real time, each as a child process. Reports what\n"
+                 "scheduling class, not SCHED_BATCH, and once with the loop in SCHED_FIFO, as in real time) and\n"
+                 "once in real time, each as a child process. Reports what\n"
                  "DDS adds to the control cycle (state k written -> state k+1 written in lockstep, p50,\n"
                  "against the in-process step) and the peak RSS of every service and of the in-process run,\n"
                  "against the goals of issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays\n"
@@ -125,7 +138,7 @@ int bench_services(int argc, char** argv, int first) {
   std::filesystem::create_directories(out_dir);
   const bool quiet = args.has("quiet");
   const std::string fgctl = self_path();
-  const int total = 1 + static_cast<int>(vendors.size()) + (vendors.empty() ? 0 : 1) + (realtime_vendor == "none" ? 0 : 1);
+  const int total = 1 + static_cast<int>(vendors.size()) + (vendors.empty() ? 0 : 2) + (realtime_vendor == "none" ? 0 : 1);
   int done = 0;
   auto progress = [&](const std::string& what) {
     if (!quiet) std::cerr << "bench services: [" << ++done << "/" << total << "] " << what << '\n';
@@ -143,19 +156,18 @@ int bench_services(int argc, char** argv, int first) {
   const record::RunSummary in_process = read_summary(out_dir + "/sim/summary.json");
 
   std::vector<DdsRun> runs;
-  auto dds_run = [&](const std::string& vendor, const std::string& mode, bool recorder_normal) {
-    progress("fgctl run --mode " + mode + " --dds-vendor " + vendor + (recorder_normal ? " --recorder-sched normal" : ""));
+  auto dds_run = [&](const std::string& vendor, const std::string& mode, const Variant& variant) {
+    std::string flags;
+    for (const auto& f : variant.flags) flags += " " + f;
+    progress("fgctl run --mode " + mode + " --dds-vendor " + vendor + flags);
     DdsRun r;
     r.vendor = vendor;
     r.mode = mode;
-    r.recorder_normal = recorder_normal;
-    const std::string dir = out_dir + "/run-" + mode + "-" + vendor + (recorder_normal ? "-recorder-normal" : "");
+    r.variant = variant;
+    const std::string dir = out_dir + "/run-" + mode + "-" + vendor + variant.dir_suffix;
     std::vector<std::string> run_argv = {fgctl, "run", "--scenario", scenario, "--mode", mode, "--dds-vendor", vendor,
                                          "--domain", std::to_string(domain), "--quiet", "--no-figures", "--out", dir};
-    if (recorder_normal) {
-      run_argv.push_back("--recorder-sched");
-      run_argv.push_back("normal");
-    }
+    run_argv.insert(run_argv.end(), variant.flags.begin(), variant.flags.end());
     const ChildRun child = run_child("fgctl run", run_argv, dir + ".log", 900s);
     r.exit_code = child.exit_code;
     if (r.exit_code != 0 && r.exit_code != 4)
@@ -166,10 +178,14 @@ int bench_services(int argc, char** argv, int first) {
     runs.push_back(std::move(r));
   };
   try {
-    for (const auto& v : vendors) dds_run(v, "lockstep", false);
-    // What the recorder's SCHED_BATCH takes off the cycle: the first vendor again, recorder normal.
-    if (!vendors.empty()) dds_run(vendors.front(), "lockstep", true);
-    if (realtime_vendor != "none") dds_run(realtime_vendor, "realtime", false);
+    for (const auto& v : vendors) dds_run(v, "lockstep", kAsShipped);
+    // What the recorder's SCHED_BATCH takes off the cycle, and what the real-time SCHED_FIFO loop
+    // would: the first vendor again with each.
+    if (!vendors.empty()) {
+      dds_run(vendors.front(), "lockstep", kRecorderNormal);
+      dds_run(vendors.front(), "lockstep", kLoopFifo);
+    }
+    if (realtime_vendor != "none") dds_run(realtime_vendor, "realtime", kAsShipped);
   } catch (const std::exception& e) {
     std::cerr << "fgctl bench services: " << e.what() << '\n';
     return cli::kFailure;
@@ -186,7 +202,7 @@ int bench_services(int argc, char** argv, int first) {
   for (const auto& r : runs) {
     const auto& timing = r.summary.timing_ms();
     const auto& latency = timing.command_latency();
-    cycle << "| " << r.mode << ", " << r.vendor << (r.recorder_normal ? ", recorder in the normal class" : "") << " | "
+    cycle << "| " << r.mode << ", " << r.vendor << r.variant.label << " | "
           << r.summary.steps() << " | " << r.summary.safety().violations()
           << " | " << fixed(latency.p50(), 3) << " / " << fixed(latency.p99(), 3) << " / " << fixed(latency.max(), 3)
           << " | ";
@@ -197,7 +213,7 @@ int bench_services(int argc, char** argv, int first) {
           << " | ";
     if (timing.has_cycle()) {
       const double added = timing.cycle().p50() - step_p50;
-      if (!r.recorder_normal) worst_added = std::max(worst_added.value_or(added), added);
+      if (!r.is_variant()) worst_added = std::max(worst_added.value_or(added), added);
       cycle << fixed(added, 3) << " | " << fixed(added / kAddedCycleGoalMs, 2) << " |\n";
     } else {
       cycle << "– | – |\n";
@@ -210,7 +226,7 @@ int bench_services(int argc, char** argv, int first) {
          << fixed(sim.peak_rss_mb / kServiceRssLimitMb, 2) << " |\n";
   double worst_rss = 0.0;
   for (const auto& r : runs)
-    for (const auto& [service, mb] : r.recorder_normal ? decltype(r.rss){} : r.rss) {
+    for (const auto& [service, mb] : r.is_variant() ? decltype(r.rss){} : r.rss) {
       worst_rss = std::max(worst_rss, mb);
       memory << "| " << service << " (" << r.mode << ", " << r.vendor << ") | " << fixed(mb, 1) << " | "
              << fixed(mb / kServiceRssLimitMb, 2) << " |\n";
@@ -235,12 +251,14 @@ int bench_services(int argc, char** argv, int first) {
           " reply overhead is the governor's wait minus that (two DDS hops, the request's and the answer's"
           " conversion and checks); state delivery is the state → command p50 minus the governor step p50\n"
        << "- the recorder (`fgctl run`'s own DDS readers of every topic) runs in SCHED_BATCH, the services in the"
-          " class fgctl was started with: its wake-ups on every sample never preempt a service of the loop, and it keeps the same"
-          " share of the CPU. The row \"recorder in the normal class\" is the first vendor's lockstep run again"
-          " with `--recorder-sched normal`, run right after it, for what that takes off the cycle (one run each, not"
-          " alternated; not counted against the goal)\n"
-       << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss); the recorder-normal run"
-          " is left out (the same processes again)\n\n"
+          " class fgctl was started with (in real time, plant_sim and the governor in SCHED_FIFO at 21 and 20, as"
+          " `fgctl run --mode realtime` starts them): its wake-ups on every sample never preempt a service of the loop, and it keeps the same"
+          " share of the CPU. The rows \"recorder in the normal class\" and \"loop in SCHED_FIFO\" are the first"
+          " vendor's lockstep run again, right after it, with `--recorder-sched normal` and with `--loop-priority 20`"
+          " (plant_sim and the governor in SCHED_FIFO, as in real time), for what each setting takes off the cycle"
+          " (one run each, not alternated; not counted against the goal)\n"
+       << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss); those two runs"
+          " are left out (the same processes again)\n\n"
        << cycle.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "

@@ -204,6 +204,7 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   EXPECT_NE(text.find("<!-- bench:services -->"), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds, recorder in the normal class | 501 | 0 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| lockstep, cyclonedds, loop in SCHED_FIFO | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("DDS adds to the state → command → state cycle, lockstep p50"), std::string::npos) << text;
   EXPECT_NE(text.find("<!-- bench:dds -->"), std::string::npos) << "the DDS section's place is kept";
   for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
