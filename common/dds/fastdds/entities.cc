@@ -108,8 +108,7 @@ ReaderEntity::ReaderEntity(std::shared_ptr<ParticipantCore> core, fdds::Topic* t
 }
 
 ReaderEntity::~ReaderEntity() {
-  liveliness_.data_available.stop();
-  reader_->set_listener(nullptr);
+  reader_->set_listener(nullptr);  // on_data_available was stopped by the typed reader's destructor
   core_->subscriber()->delete_datareader(reader_);
 }
 

@@ -66,6 +66,10 @@ class ReaderEntity : public detail::ReaderBackend {
   bool accepts_vehicle(const std::string& vehicle_id, std::string* why) const;
   void count_accepted();
   void count_rejected(const std::string& type_name, const std::string& why);
+  // Ends ReaderOptions::on_data_available (waits for a call in progress). The most derived reader
+  // calls it first thing in its destructor: a call after that would reach a take() already gone
+  // (seen: "pure virtual method called" in the Cyclone → Fast DDS delivery test).
+  void stop_data_available() { liveliness_.data_available.stop(); }
 
  private:
   // Liveliness changes come as events: the number of transitions to not-alive is only seen there.
@@ -117,6 +121,9 @@ template <class T>
 class TypedReader final : public ReaderEntity {
  public:
   using ReaderEntity::ReaderEntity;
+  ~TypedReader() override { stop_data_available(); }
+  TypedReader(const TypedReader&) = delete;
+  TypedReader& operator=(const TypedReader&) = delete;
 
   bool take(void* message, SampleInfo* info) override {
     typename FastDdsBinding<T>::Sample sample;
