@@ -7,7 +7,7 @@
 #   FG_NMPC_VENDOR=fastdds docker compose -f deploy/docker-compose.yml up           # a mixed run
 #   FG_SCENARIO=paper_fig3_long.textproto FG_DURATION=80 docker compose -f deploy/docker-compose.yml up
 #
-# The services run in real time (50 ms steps), the plant and the governor in SCHED_FIFO (21 and 20,
+# The services run in real time (50 ms steps), the plant and the governor in SCHED_FIFO (both at 20,
 # as `fgctl run --mode realtime` starts them). `mission` publishes the scenario's targets (each with
 # its time, as `fgctl run` does) and exits; `recorder` records every topic into the `record` volume
 # for `fgctl report`.
@@ -33,7 +33,7 @@ services:
       FG_DDS_VENDOR: ${FG_PLANT_VENDOR:-cyclonedds}
     cap_add: [SYS_NICE]  # for --rt-priority; without it the service warns and runs in the normal class
     command: [fg_plant_sim, --scenario, "/scenario/${FG_SCENARIO:-paper_fig3.textproto}", --mode, realtime,
-              --wait-for-readers, "3", --rt-priority, "21", --domain, "${FG_DOMAIN:-0}",
+              --wait-for-readers, "3", --rt-priority, "20", --domain, "${FG_DOMAIN:-0}",
               --dds-config, "/dds/${FG_PLANT_VENDOR:-cyclonedds}-compose.xml"]
 
   perception:

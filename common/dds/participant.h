@@ -197,6 +197,13 @@ class Participant {
   virtual std::vector<DiscoveredParticipant> discovered_participants(std::chrono::nanoseconds settle) = 0;
   virtual std::vector<DiscoveredEndpoint> discovered_endpoints(std::chrono::nanoseconds settle) = 0;
 
+  // The names (/proc/self/task/*/comm) of the vendor's threads that keep the domain rather than
+  // carry samples: discovery, leases, garbage collection, heartbeats and retransmits. A service of
+  // the real-time loop keeps them out of SCHED_FIFO, where a burst of their work would hold the
+  // loop's own threads off the CPU (seen: 35 ms of it after a peer was killed). Empty when the
+  // vendor names none of its threads (Fast DDS 2.9).
+  virtual std::vector<std::string> housekeeping_threads() const { return {}; }
+
   template <class T>
   std::unique_ptr<Writer<T>> writer(const std::string& topic, QosProfile profile, const QosOptions& options = {}) {
     return std::make_unique<Writer<T>>(make_writer(TypeTraits<T>::id, topic, profile, options));

@@ -126,7 +126,7 @@ start recorder "$bin/fgctl" record --out "$out/record.fgrec" --scenario "$scenar
 start perception "$bin/fg_perception" --scenario "$scenario"
 start nmpc "$bin/fg_nmpc" --scenario "$scenario"
 start governor "$bin/fg_governor" --scenario "$scenario" --nmpc-deadline-ms "$deadline_ms" --rt-priority 20
-start plant "$bin/fg_plant_sim" --scenario "$scenario" --mode realtime --wait-for-readers 3 --rt-priority 21
+start plant "$bin/fg_plant_sim" --scenario "$scenario" --mode realtime --wait-for-readers 3 --rt-priority 20
 start mission "$bin/fgctl" topic pub fg/mission/target --scenario "$scenario" --wait 120 --linger 5
 echo "fgnet: 6 namespaces on 10.77.0.0/24 (prefix $prefix), vendor $vendor, domain $domain; logs in $out/logs" >&2
 

@@ -1,12 +1,18 @@
 #include "services/common/runtime.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <set>
+#include <thread>
 #include <sched.h>
 
 namespace fg::services {
@@ -20,19 +26,45 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 // --rt-priority: the calling thread, and so every thread the service creates after it (its DDS
 // participant's among them), in SCHED_FIFO at `priority`; 0 keeps the class it was started in. A
-// refusal (no CAP_SYS_NICE, RLIMIT_RTPRIO) leaves the service running, and says so.
-void enter_fifo_class(int priority) {
-  if (priority == 0) return;
+// refusal (no CAP_SYS_NICE, RLIMIT_RTPRIO) leaves the service running, and says so. True when in.
+bool enter_fifo_class(int priority) {
+  if (priority == 0) return false;
   if (priority < sched_get_priority_min(SCHED_FIFO) || priority > sched_get_priority_max(SCHED_FIFO))
     throw cli::UsageError("--rt-priority: must be 0 (the class the service was started in) or a SCHED_FIFO priority 1..99, not " +
                           std::to_string(priority));
   struct sched_param param {};
   param.sched_priority = priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0)
-    FG_LOG_WARN("--rt-priority %d: SCHED_FIFO refused (%s); the service keeps its scheduling class", priority,
-                std::strerror(errno));
-  else
-    FG_LOG_INFO("SCHED_FIFO at priority %d", priority);
+  if (sched_setscheduler(0, SCHED_FIFO, &param) == 0) return true;
+  FG_LOG_WARN("--rt-priority %d: SCHED_FIFO refused (%s); the service keeps its scheduling class", priority,
+              std::strerror(errno));
+  return false;
+}
+
+// The threads of this process named in `names` (their /proc comm) back in the normal class. A
+// thread names itself once it runs, so a participant just made may not show them all yet (seen:
+// all three missed in one start of five): they are looked for until each name was seen, for at
+// most `patience`. Returns the names never seen.
+std::vector<std::string> leave_fifo_class(const std::vector<std::string>& names, std::chrono::milliseconds patience) {
+  std::set<std::string> unseen(names.begin(), names.end());
+  std::set<pid_t> moved;
+  const auto give_up = std::chrono::steady_clock::now() + patience;
+  for (;;) {
+    std::error_code error;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task", error)) {
+      std::ifstream comm_file(task.path() / "comm");
+      std::string comm;
+      std::getline(comm_file, comm);
+      if (std::find(names.begin(), names.end(), comm) == names.end()) continue;
+      const pid_t tid = static_cast<pid_t>(std::stol(task.path().filename().string()));
+      struct sched_param param {};
+      if (moved.count(tid) || sched_setscheduler(tid, SCHED_OTHER, &param) != 0) continue;
+      moved.insert(tid);
+      unseen.erase(comm);
+    }
+    if (unseen.empty() || std::chrono::steady_clock::now() >= give_up) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return {unseen.begin(), unseen.end()};
 }
 
 const char* level_name(LogLevel level) {
@@ -96,7 +128,7 @@ std::vector<cli::OptionSpec> standard_options() {
           {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
           {"vehicle", "ID", "vehicle id (the key of every topic)", "uav0"},
           {"log-level", "LEVEL", "error | warn | info | debug", "info"},
-          {"rt-priority", "P", "run every thread of the service in SCHED_FIFO at priority P (1..99); 0: the class it was started in", "0"}};
+          {"rt-priority", "P", "run the service in SCHED_FIFO at priority P (1..99), all but the DDS vendor's housekeeping threads; 0: the class it was started in", "0"}};
 }
 
 dds::QosOptions writer_options() {
@@ -107,7 +139,8 @@ dds::QosOptions writer_options() {
 
 ServiceContext make_context(const cli::Args& args, const std::string& service) {
   Log::configure(service, Log::parse_level(args.get("log-level")));
-  enter_fifo_class(args.get_int("rt-priority"));  // before the participant creates its threads
+  const int rt_priority = args.get_int("rt-priority");
+  const bool in_fifo = enter_fifo_class(rt_priority);  // before the participant creates its threads
   if (!args.has("scenario")) throw cli::UsageError(service + ": --scenario FILE is required (see --help)");
   ServiceContext c;
   c.scenario = config::load_scenario_file(args.get("scenario"));
@@ -121,6 +154,18 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
   pc.config_file = args.get("dds-config");
   pc.name = service;
   c.participant = dds::Participant::create(pc);
+  if (in_fifo) {
+    const std::vector<std::string> housekeeping = c.participant->housekeeping_threads();
+    const auto listed = [](const std::vector<std::string>& names) {
+      std::string text;
+      for (const auto& name : names) text += (text.empty() ? "" : ", ") + name;
+      return text.empty() ? std::string("none named") : text;
+    };
+    FG_LOG_INFO("SCHED_FIFO at priority %d; the DDS vendor's housekeeping threads (%s) in the normal class", rt_priority,
+                listed(housekeeping).c_str());
+    if (const auto unseen = leave_fifo_class(housekeeping, std::chrono::seconds(1)); !unseen.empty())
+      FG_LOG_WARN("housekeeping threads not found, left as they are: %s", listed(unseen).c_str());
+  }
   FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s", c.scenario.name.c_str(), pc.domain_id,
               dds::vendor_name(pc.vendor), c.vehicle_id.c_str());
   return c;

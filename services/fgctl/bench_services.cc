@@ -251,7 +251,7 @@ int bench_services(int argc, char** argv, int first) {
           " reply overhead is the governor's wait minus that (two DDS hops, the request's and the answer's"
           " conversion and checks); state delivery is the state → command p50 minus the governor step p50\n"
        << "- the recorder (`fgctl run`'s own DDS readers of every topic) runs in SCHED_BATCH, the services in the"
-          " class fgctl was started with (in real time, plant_sim and the governor in SCHED_FIFO at 21 and 20, as"
+          " class fgctl was started with (in real time, plant_sim and the governor in SCHED_FIFO at 20, as"
           " `fgctl run --mode realtime` starts them): its wake-ups on every sample never preempt a service of the loop, and it keeps the same"
           " share of the CPU. The rows \"recorder in the normal class\" and \"loop in SCHED_FIFO\" are the first"
           " vendor's lockstep run again, right after it, with `--recorder-sched normal` and with `--loop-priority 20`"

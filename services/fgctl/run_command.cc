@@ -156,7 +156,7 @@ int run_command(int argc, char** argv, int first) {
                   {"quiet", "", "no progress on stderr", ""},
                   {"log-level", "LEVEL", "the services' log level", "info"},
                   {"recorder-sched", "CLASS", "scheduling class of fgctl's own threads (the recorder, the mission): batch, whose wake-ups never preempt a service, or normal", "batch"},
-                  {"loop-priority", "P", "SCHED_FIFO priority of the control loop: plant_sim at P + 1, governor at P (nmpc and perception keep fgctl's class); 0: none (default: 20 real time, 0 lockstep)", ""},
+                  {"loop-priority", "P", "SCHED_FIFO priority of the control loop, plant_sim and the governor both (nmpc and perception keep fgctl's class); 0: none (default: 20 real time, 0 lockstep)", ""},
                   {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
                   {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
                   {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
@@ -227,11 +227,14 @@ int run_command(int argc, char** argv, int first) {
     throw cli::UsageError("fgctl run: --inject-window bounds --inject-latency-ms, --inject-drop or --inject-corrupt; none is given");
   // Real time: the plant's clock and the governor's step ahead of whatever else the machine runs, so
   // that the command gap is the system's and not a queue for the CPU; the NMPC, whose lateness is
-  // the governor's to handle (Algorithm 1, lines 30-40), and perception keep fgctl's class.
+  // the governor's to handle (Algorithm 1, lines 30-40), and perception keep fgctl's class. Both at
+  // one priority: a plant thread above the governor preempted it on every command it wrote, and
+  // the governor, pushed to the other CPU, waited there (seen: 28-33 ms) while that CPU stayed idle
+  // (docs/FAULTS.md).
   const int loop_priority = args.has("loop-priority") ? args.get_int("loop-priority") : d.mode == "realtime" ? 20 : 0;
   if (loop_priority < 0 || loop_priority > 98) throw cli::UsageError("fgctl run: --loop-priority must be in 0..98");
   if (loop_priority > 0) {
-    plan[0].extra.insert(plan[0].extra.end(), {"--rt-priority", std::to_string(loop_priority + 1)});
+    plan[0].extra.insert(plan[0].extra.end(), {"--rt-priority", std::to_string(loop_priority)});
     plan[2].extra.insert(plan[2].extra.end(), {"--rt-priority", std::to_string(loop_priority)});
   }
   for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-window", "inject-seed"}) forward(args, name, &plan[3].extra);

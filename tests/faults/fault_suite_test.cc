@@ -87,7 +87,7 @@ struct Outcome {
 };
 
 // The machine itself, probed during the real-time trials: on each CPU a thread pinned to it, in
-// SCHED_FIFO at priority 30 (above the loop's: plant 21, governor 20), that sleeps 5 ms periods and
+// SCHED_FIFO at priority 30 (above the loop's 20), that sleeps 5 ms periods and
 // records how late each wake-up comes. Nothing of the guest's own at a lower priority can delay it,
 // so a wake-up s late is time that the threads on that CPU may have lost, whatever their class:
 // the virtual machine's host taking the CPU (seen: up to 23 ms while the loop ran, 6.8 ms idle).

@@ -334,6 +334,8 @@ class CycloneParticipant final : public Participant {
 
   Vendor vendor() const override { return Vendor::kCycloneDds; }
   int domain_id() const override { return domain_.domain_id(); }
+  // recv, recvUC and dq.user carry the samples; these do not.
+  std::vector<std::string> housekeeping_threads() const override { return {"gc", "dq.builtins", "tev"}; }
 
   std::vector<DiscoveredParticipant> discovered_participants(std::chrono::nanoseconds settle) override {
     std::this_thread::sleep_until(created_ + settle);

@@ -225,31 +225,40 @@ void wait_until_flying(const std::string& dir) {
 }
 
 // The scheduling class and real-time priority (fields 41 and 40 of /proc/PID/task/TID/stat) of
-// every thread of a process.
-std::set<std::pair<int, int>> thread_classes(pid_t pid) {
-  std::set<std::pair<int, int>> classes;
+// every thread of a process, by the thread's name.
+using Classes = std::set<std::pair<int, int>>;
+std::map<std::string, Classes> thread_classes(pid_t pid) {
+  std::map<std::string, Classes> classes;
   std::error_code error;
   for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", error)) {
     std::ifstream stat(task.path() / "stat");
     std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
-    const auto after_name = text.rfind(')');  // the name may hold spaces
-    if (after_name == std::string::npos) continue;
+    const auto name_begins = text.find('('), after_name = text.rfind(')');  // the name may hold spaces
+    if (name_begins == std::string::npos || after_name == std::string::npos) continue;
+    const std::string name = text.substr(name_begins + 1, after_name - name_begins - 1);
     std::istringstream fields(text.substr(after_name + 2));  // field 3 (state) onwards
     std::string field;
     int priority = -1;
     for (int f = 3; f <= 41 && fields >> field; ++f) {
       if (f == 40) priority = std::stoi(field);
-      if (f == 41) classes.insert({std::stoi(field), priority});
+      if (f == 41) classes[name].insert({std::stoi(field), priority});
     }
   }
   return classes;
 }
 
+// Every class any thread of the process is in.
+Classes all_classes(const std::map<std::string, Classes>& by_name) {
+  Classes all;
+  for (const auto& [name, classes] : by_name) all.insert(classes.begin(), classes.end());
+  return all;
+}
+
 // The scheduling classes of fgctl run's processes, looked at while `args` fly: fgctl's own, and
 // each service's by its name (/proc/PID/comm).
 struct RunClasses {
-  std::set<std::pair<int, int>> fgctl;
-  std::map<std::string, std::set<std::pair<int, int>>> services;
+  std::map<std::string, Classes> fgctl;
+  std::map<std::string, std::map<std::string, Classes>> services;
   int exit_code = -1;
 };
 
@@ -278,23 +287,37 @@ RunClasses classes_while_flying(const std::string& dir, std::vector<std::string>
 }
 
 // The recorder (fgctl run's own threads, DDS ones included) in SCHED_BATCH; in real time the
-// control loop in SCHED_FIFO, the plant above the governor, every thread of both (a DDS thread
-// left in the normal class would queue their samples behind the CPU's other work); nmpc and
-// perception in the class fgctl had (SCHED_OTHER here): a service that inherited the recorder's
-// class would lose its wake-ups.
+// control loop in SCHED_FIFO, the plant and the governor at one priority, every thread of both that carries
+// samples (a DDS receive thread left in the normal class would queue them behind the CPU's other
+// work), the DDS vendor's housekeeping threads (Cyclone DDS, the default, names them) in the normal
+// class; nmpc and perception in the class fgctl had (SCHED_OTHER here): a service that inherited
+// the recorder's class would lose its wake-ups.
 TEST(FgctlRun, RecorderInBatchClassControlLoopInFifoTheOthersInTheNormalOne) {
   const std::string dir = temp_dir("sched");
   const RunClasses r = classes_while_flying(dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime",
                                                   "--domain", "147", "--duration", "4", "--scenario",
                                                   scenario("paper_fig3"), "--out", dir});
   EXPECT_EQ(r.exit_code, 0);
-  using Classes = std::set<std::pair<int, int>>;
-  EXPECT_EQ(r.fgctl, (Classes{{SCHED_BATCH, 0}}));
+  EXPECT_EQ(all_classes(r.fgctl), (Classes{{SCHED_BATCH, 0}}));
   ASSERT_EQ(r.services.size(), 4u);
-  EXPECT_EQ(r.services.at("fg_plant_sim"), (Classes{{SCHED_FIFO, 21}}));
-  EXPECT_EQ(r.services.at("fg_governor"), (Classes{{SCHED_FIFO, 20}}));
-  EXPECT_EQ(r.services.at("fg_nmpc"), (Classes{{SCHED_OTHER, 0}}));
-  EXPECT_EQ(r.services.at("fg_perception"), (Classes{{SCHED_OTHER, 0}}));
+  const std::set<std::string> housekeeping{"gc", "dq.builtins", "tev"};
+  for (const auto& [service, priority] : {std::pair<std::string, int>{"fg_plant_sim", 20}, {"fg_governor", 20}}) {
+    const auto& threads = r.services.at(service);
+    for (const std::string& name : std::vector<std::string>{"recv", "recvUC", service.substr(0, 15)}) {
+      ASSERT_TRUE(threads.count(name)) << service << " has no thread " << name;
+      EXPECT_EQ(threads.at(name), (Classes{{SCHED_FIFO, priority}})) << service << ", " << name;
+    }
+    for (const auto& name : housekeeping) {
+      ASSERT_TRUE(threads.count(name)) << service << " has no thread " << name;
+      EXPECT_EQ(threads.at(name), (Classes{{SCHED_OTHER, 0}})) << service << ", " << name;
+    }
+    for (const auto& [name, classes] : threads) {
+      if (housekeeping.count(name)) continue;
+      EXPECT_EQ(classes, (Classes{{SCHED_FIFO, priority}})) << service << ", " << name;
+    }
+  }
+  EXPECT_EQ(all_classes(r.services.at("fg_nmpc")), (Classes{{SCHED_OTHER, 0}}));
+  EXPECT_EQ(all_classes(r.services.at("fg_perception")), (Classes{{SCHED_OTHER, 0}}));
   std::filesystem::remove_all(dir);
 }
 
@@ -306,7 +329,7 @@ TEST(FgctlRun, LoopPriorityZeroLeavesEveryServiceInTheNormalClass) {
                                                   "--scenario", scenario("paper_fig3"), "--out", dir});
   EXPECT_EQ(r.exit_code, 0);
   ASSERT_EQ(r.services.size(), 4u);
-  for (const auto& [name, classes] : r.services) EXPECT_EQ(classes, (std::set<std::pair<int, int>>{{SCHED_OTHER, 0}})) << name;
+  for (const auto& [name, threads] : r.services) EXPECT_EQ(all_classes(threads), (Classes{{SCHED_OTHER, 0}})) << name;
   std::filesystem::remove_all(dir);
 }
 
