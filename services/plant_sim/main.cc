@@ -1,18 +1,24 @@
 // fg_plant_sim: the plant (26) integrated with RK4 substeps; publishes fg/plant/state, applies
-// fg/control/command. Lockstep: state k, then wait for the command answering k, then step. Real
-// time: a step every Ts of the wall clock under the zero-order hold of the latest command; with no
-// command for --command-timeout-ms (the governor died), the failsafe: the PSC (29) hover at the
-// position where it began, u = ū + K(x̄ − x), until commands come again.
+// fg/control/command. Lockstep: state k, then the command answering k, then the step, on the DDS
+// thread that delivers the command. Real time: a step every Ts of the wall clock under the
+// zero-order hold of the latest command; with no command for --command-timeout-ms (the governor
+// died), the failsafe: the PSC (29) hover at the position where it began, u = ū + K(x̄ − x), until
+// commands come again.
 #include "common/control/simulation.h"
 #include "common/control/terminal_law.h"
 #include "services/common/control_stack.h"
 #include "services/common/convert.h"
 #include "services/common/runtime.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <random>
+#include <string>
 #include <thread>
 
 namespace fg::services {
@@ -38,6 +44,108 @@ struct PlantOptions {
   double process_noise = 0.0;  // standard deviation added to the velocities per step [m/s, rad/s]
   double mass_scale = 1.0;     // the plant's mass against the model's
   unsigned seed = 1;
+};
+
+// The lockstep loop. Command k is applied, and state k + 1 published, on the DDS thread that
+// delivers the command (ReaderOptions::on_data_available): no hand-over to a thread of the
+// service's own, one wake-up fewer per cycle. The main thread (run) asks again for a command that
+// does not come, writing state k again every 250 ms (a governor that joined late has not seen it),
+// and applies the failsafe input when the command's time is up. Locks: a delivery may hold the
+// reader's vendor lock, then takes mutex_; mutex_ is never held while taking from the reader.
+class LockstepLoop {
+ public:
+  struct Steps {
+    std::function<void(int k)> publish;                    // state k
+    std::function<bool(const Model::Input& u)> integrate;  // one step under u; false: the state is no longer finite
+  };
+  // The input of a step whose command did not come, given the last one applied.
+  struct FailsafeInput {
+    std::string name;
+    std::function<Model::Input(const Model::Input& last)> input;
+  };
+  // `first_input`: the last one applied before any command.
+  LockstepLoop(Steps steps, FailsafeInput failsafe, int last_step, std::chrono::milliseconds start_timeout,
+               std::chrono::milliseconds command_timeout, const Model::Input& first_input)
+      : steps_(std::move(steps)), failsafe_(std::move(failsafe)), last_step_(last_step), start_timeout_(start_timeout),
+        command_timeout_(command_timeout), held_(first_input) {}
+
+  // From the reader's creation on (its on_data_available); takes nothing before attach().
+  void on_commands() {
+    dds::Reader<dds::ControlCommand>* reader = commands_.load();
+    if (!reader) return;
+    dds::ControlCommand command;
+    while (reader->take(command)) {
+      Model::Input u;
+      try {
+        u = input_from(command.u, "command u");
+      } catch (const ConversionError& e) {
+        FG_LOG_WARN("command %lld rejected: %s", static_cast<long long>(command.seq), e.what());
+        continue;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (command.seq == k_ && !over()) advance(u);  // older ones, and repeats, are dropped
+    }
+  }
+  void attach(dds::Reader<dds::ControlCommand>& commands) {
+    commands_.store(&commands);
+    on_commands();  // what came during the reader's creation
+  }
+
+  // The main thread's part, once the readers of the state are there. False: the state is no longer finite.
+  bool run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    steps_.publish(0);
+    while (!over() && !stop_requested()) {
+      const int waiting_for = k_;
+      const auto timeout = waiting_for == 0 ? start_timeout_ : command_timeout_;
+      const auto give_up = Clock::now() + timeout;
+      for (;;) {
+        const auto now = Clock::now();
+        if (now >= give_up) break;
+        if (changed_.wait_until(lock, std::min(give_up, now + std::chrono::milliseconds(250)),
+                                [&] { return k_ != waiting_for || failed_; }) ||
+            stop_requested())
+          break;
+        if (Clock::now() < give_up) steps_.publish(k_);  // ask again
+      }
+      if (k_ != waiting_for || failed_ || stop_requested()) continue;
+      ++failsafes_;
+      FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k_, static_cast<long long>(timeout.count()),
+                  failsafe_.name.c_str());
+      advance(failsafe_.input(held_));
+    }
+    return !failed_;
+  }
+  std::uint64_t failsafes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return failsafes_;
+  }
+
+ private:
+  // Under mutex_.
+  bool over() const { return failed_ || k_ == last_step_; }
+  void advance(const Model::Input& u) {
+    held_ = u;
+    if (!steps_.integrate(u)) {
+      FG_LOG_ERROR("the state is no longer finite at step %d", k_ + 1);
+      failed_ = true;
+    } else {
+      steps_.publish(++k_);
+    }
+    changed_.notify_all();
+  }
+
+  const Steps steps_;
+  const FailsafeInput failsafe_;
+  const int last_step_;
+  const std::chrono::milliseconds start_timeout_, command_timeout_;
+  std::atomic<dds::Reader<dds::ControlCommand>*> commands_{nullptr};
+  mutable std::mutex mutex_;  // the members below, between the deliveries and the main thread
+  std::condition_variable changed_;
+  int k_ = 0;  // the step whose command is awaited
+  bool failed_ = false;
+  Model::Input held_;  // the last input applied
+  std::uint64_t failsafes_ = 0;
 };
 
 int plant_main(int argc, char** argv) {
@@ -95,8 +203,6 @@ int plant_main(int argc, char** argv) {
 
   auto& p = *c.participant;
   auto states = p.writer<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, writer_options());
-  auto commands = p.reader<dds::ControlCommand>(dds::topics::kControlCommand, dds::QosProfile::kCommand, {}, {c.vehicle_id});
-
   Model::State x = s.initial_state;
   Model::Input applied = hover;
   Model::Input held = hover;
@@ -111,7 +217,28 @@ int plant_main(int argc, char** argv) {
     m.u_applied = to_vector(applied);
     states->write(m);
   };
-  // The command answering step k, if one arrives by `until`; older ones are dropped.
+  auto step_plant = [&](const Model::Input& u) {
+    x = control::integrate_sample<Model>(fine, s.plant_substeps, x, u, nullptr);
+    if (o.process_noise > 0.0)
+      for (int i = Model::kStates / 2; i < Model::kStates; ++i) x(i) += noise(noise_source);
+    applied = u;
+  };
+  std::optional<LockstepLoop> lockstep;
+  if (o.mode == Mode::kLockstep)
+    lockstep.emplace(LockstepLoop::Steps{publish,
+                                         [&](const Model::Input& u) {
+                                           step_plant(u);
+                                           return x.allFinite();
+                                         }},
+                     LockstepLoop::FailsafeInput{failsafe, [&](const Model::Input& last) {
+                                              return o.failsafe == Failsafe::kHover ? hover : last;
+                                            }},
+                     o.steps, o.start_timeout, o.command_timeout, hover);
+  // Lockstep: taken and applied on the delivering thread (after lockstep, so destroyed before it).
+  auto commands = p.reader<dds::ControlCommand>(
+      dds::topics::kControlCommand, dds::QosProfile::kCommand, {},
+      lockstep ? dds::ReaderOptions(c.vehicle_id, [&lockstep] { lockstep->on_commands(); }) : dds::ReaderOptions(c.vehicle_id));
+  // Real time: the command answering step k, if one arrives by `until`; older ones are dropped.
   auto command_for = [&](int k, Clock::time_point until, Model::Input* u) {
     dds::ControlCommand command;
     while (commands->take_within(command, std::max<Clock::duration>(until - Clock::now(), 0ns))) {
@@ -125,12 +252,6 @@ int plant_main(int argc, char** argv) {
     }
     return false;
   };
-  auto step_plant = [&](const Model::Input& u) {
-    x = control::integrate_sample<Model>(fine, s.plant_substeps, x, u, nullptr);
-    if (o.process_noise > 0.0)
-      for (int i = Model::kStates / 2; i < Model::kStates; ++i) x(i) += noise(noise_source);
-    applied = u;
-  };
 
   // Discovery across vendors can take seconds: a state published before its readers matched would
   // be lost to them (volatile), so the plant starts when they are all there. Matching is seen from
@@ -141,33 +262,10 @@ int plant_main(int argc, char** argv) {
                 readers_expected, dds::topics::kPlantState, static_cast<long long>(o.start_timeout.count()));
   std::this_thread::sleep_for(kStartSettle);
   FG_LOG_INFO("%s, %d steps of %.3f s, %d substeps", mode.c_str(), o.steps, ts, s.plant_substeps);
-  if (o.mode == Mode::kLockstep) {
-    for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
-      publish(k);
-      if (k == o.steps) break;
-      Model::Input u;
-      const auto timeout = k == 0 ? o.start_timeout : o.command_timeout;
-      const auto give_up = Clock::now() + timeout;
-      bool got = false;
-      while (!got && !stop_requested() && Clock::now() < give_up) {
-        // Ask again now and then: a governor that joined late has not seen state k.
-        got = command_for(k, std::min(give_up, Clock::now() + 250ms), &u);
-        if (!got && Clock::now() < give_up) publish(k);
-      }
-      if (stop_requested()) break;
-      if (!got) {
-        ++failsafes;
-        u = o.failsafe == Failsafe::kHover ? hover : held;
-        FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k, static_cast<long long>(timeout.count()),
-                    failsafe.c_str());
-      }
-      held = u;
-      step_plant(u);
-      if (!x.allFinite()) {
-        FG_LOG_ERROR("the state is no longer finite at step %d", k + 1);
-        return cli::kFailure;
-      }
-    }
+  if (lockstep) {
+    lockstep->attach(*commands);
+    if (!lockstep->run()) return cli::kFailure;
+    failsafes = lockstep->failsafes();
   } else {
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
     auto tick = Clock::now();

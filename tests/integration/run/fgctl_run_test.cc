@@ -155,6 +155,47 @@ INSTANTIATE_TEST_SUITE_P(
                                  142}),
     [](const ::testing::TestParamInfo<VendorCase>& param_info) { return param_info.param.name; });
 
+// Lockstep, the governor away for 1 s (stopped at t = 1 s, started again 1 s later): the plant
+// steps on under its failsafe, one step per --command-timeout-ms, and on the governor's commands
+// again once it is back: every step of the run, each with a command or the failsafe, for each
+// vendor's delivery thread (where the plant applies a command and publishes the next state).
+class LockstepGovernorAway : public ::testing::TestWithParam<VendorCase> {};
+
+TEST_P(LockstepGovernorAway, PlantStepsOnUnderTheFailsafeAndTakesCommandsAgain) {
+  const VendorCase& c = GetParam();
+  const std::string dir = temp_dir("away_" + c.name);
+  const auto r = run_fgctl("run --quiet --no-figures --mode lockstep --domain " + std::to_string(c.domain) + " " + c.flags +
+                           " --duration 4 --command-timeout-ms 100 --fault restart:governor@1+1 --scenario " +
+                           scenario("paper_fig3") + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output << read_file(dir + "/logs/plant_sim.log");
+  // trajectory.csv: k is column 0, the command's source column 14.
+  std::ifstream csv(dir + "/trajectory.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> sources;
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::string field;
+    for (int column = 0; column <= 14 && std::getline(fields, field, ','); ++column) {}
+    sources.push_back(field);
+  }
+  ASSERT_EQ(sources.size(), 81u);  // k = 0..80: 4 s of 50 ms steps
+  const auto first_failsafe = std::find(sources.begin(), sources.end(), "failsafe");
+  ASSERT_NE(first_failsafe, sources.end()) << "no step under the failsafe";
+  EXPECT_GE(first_failsafe - sources.begin(), 19);  // not before the governor went, at t = 1 s
+  const auto last_failsafe = std::find(sources.rbegin(), sources.rend(), "failsafe").base();
+  EXPECT_GE(last_failsafe - first_failsafe, 5);  // about 10: the governor's 1 s away and its start, 100 ms a step
+  EXPECT_LT(last_failsafe - sources.begin(), 60) << "the governor's commands never came back";
+  EXPECT_EQ(std::count(last_failsafe, sources.end(), "failsafe"), 0);
+  EXPECT_EQ(read_summary(dir).safety().violations(), 0);
+  std::filesystem::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, LockstepGovernorAway,
+                         ::testing::Values(VendorCase{"cyclonedds", "--dds-vendor cyclonedds", 149},
+                                           VendorCase{"fastdds", "--dds-vendor fastdds", 150}),
+                         [](const ::testing::TestParamInfo<VendorCase>& param_info) { return param_info.param.name; });
+
 // The "a priori unknown environment": with a 3 m sensing radius obstacles enter the map as the
 // vehicle approaches, and the flight stays collision-free and reaches its targets.
 TEST(FgctlRun, SensingRadiusRevealsObstaclesOnTheWay) {
