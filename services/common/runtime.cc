@@ -164,7 +164,7 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
     FG_LOG_INFO("SCHED_FIFO at priority %d; the DDS vendor's housekeeping threads (%s) in the normal class", rt_priority,
                 listed(housekeeping).c_str());
     if (const auto unseen = leave_fifo_class(housekeeping, std::chrono::seconds(1)); !unseen.empty())
-      FG_LOG_WARN("housekeeping threads not found, left as they are: %s", listed(unseen).c_str());
+      FG_LOG_WARN("housekeeping threads not found within 1 s, or not moved: %s", listed(unseen).c_str());
   }
   FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s", c.scenario.name.c_str(), pc.domain_id,
               dds::vendor_name(pc.vendor), c.vehicle_id.c_str());

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -111,6 +112,7 @@ int bench_services(int argc, char** argv, int first) {
                   {"vendors", "LIST", "vendors of the lockstep runs, comma-separated", "cyclonedds,fastdds"},
                   {"realtime-vendor", "NAME", "vendor of the real-time run (none: no real-time run)", "cyclonedds"},
                   {"domain", "N", "DDS domain of the runs", "230"},
+                  {"repeats", "N", "fgctl sim and each vendor's lockstep run N times, alternated; each row is the run of median cycle", "3"},
                   {"out", "DIR", "output folder", "out/bench-services-<time>"},
                   {"results", "FILE", "rewrite the services section of this page (docs/RESULTS.md)", ""},
                   {"quiet", "", "no progress on stderr", ""}});
@@ -134,29 +136,30 @@ int bench_services(int argc, char** argv, int first) {
     throw cli::UsageError("--realtime-vendor: unknown '" + realtime_vendor + "' (known: cyclonedds, fastdds, none)");
   const int domain = args.get_int("domain");
   if (domain < 0 || domain > 232) throw cli::UsageError("--domain: must be 0..232");
+  const int repeats = args.get_int("repeats");
+  if (repeats < 1 || repeats > 15) throw cli::UsageError("--repeats: must be 1..15");
   const std::string out_dir = args.has("out") ? args.get("out") : "out/bench-services-" + bench::now_stamp();
   std::filesystem::create_directories(out_dir);
   const bool quiet = args.has("quiet");
   const std::string fgctl = self_path();
-  const int total = 1 + static_cast<int>(vendors.size()) + (vendors.empty() ? 0 : 2) + (realtime_vendor == "none" ? 0 : 1);
+  const int total = repeats * (1 + static_cast<int>(vendors.size())) + (vendors.empty() ? 0 : 2) +
+                    (realtime_vendor == "none" ? 0 : 1);
   int done = 0;
   auto progress = [&](const std::string& what) {
     if (!quiet) std::cerr << "bench services: [" << ++done << "/" << total << "] " << what << '\n';
   };
 
   // The in-process loop: the reference step, and the memory of the whole loop in one process.
-  progress("fgctl sim (in process)");
-  const ChildRun sim = run_child("fgctl sim",
-                                 {fgctl, "sim", "--scenario", scenario, "--quiet", "--out", out_dir + "/sim"},
-                                 out_dir + "/sim.log", 600s);
-  if (sim.exit_code != 0 && sim.exit_code != 4) {
-    std::cerr << "fgctl bench services: fgctl sim exited with " << sim.exit_code << " (see " << out_dir << "/sim.log)\n";
-    return cli::kFailure;
-  }
-  const record::RunSummary in_process = read_summary(out_dir + "/sim/summary.json");
-
-  std::vector<DdsRun> runs;
-  auto dds_run = [&](const std::string& vendor, const std::string& mode, const Variant& variant) {
+  auto sim_run = [&](int repeat) {
+    progress("fgctl sim (in process)");
+    const std::string dir = out_dir + "/sim-" + std::to_string(repeat);
+    const ChildRun sim = run_child("fgctl sim", {fgctl, "sim", "--scenario", scenario, "--quiet", "--out", dir},
+                                   dir + ".log", 600s);
+    if (sim.exit_code != 0 && sim.exit_code != 4)
+      throw std::runtime_error("fgctl sim exited with " + std::to_string(sim.exit_code) + " (see " + dir + ".log)");
+    return std::make_pair(sim, read_summary(dir + "/summary.json"));
+  };
+  auto dds_run = [&](const std::string& vendor, const std::string& mode, const Variant& variant, const std::string& tag) {
     std::string flags;
     for (const auto& f : variant.flags) flags += " " + f;
     progress("fgctl run --mode " + mode + " --dds-vendor " + vendor + flags);
@@ -164,7 +167,7 @@ int bench_services(int argc, char** argv, int first) {
     r.vendor = vendor;
     r.mode = mode;
     r.variant = variant;
-    const std::string dir = out_dir + "/run-" + mode + "-" + vendor + variant.dir_suffix;
+    const std::string dir = out_dir + "/run-" + mode + "-" + vendor + variant.dir_suffix + tag;
     std::vector<std::string> run_argv = {fgctl, "run", "--scenario", scenario, "--mode", mode, "--dds-vendor", vendor,
                                          "--domain", std::to_string(domain), "--quiet", "--no-figures", "--out", dir};
     run_argv.insert(run_argv.end(), variant.flags.begin(), variant.flags.end());
@@ -175,23 +178,59 @@ int bench_services(int argc, char** argv, int first) {
                                " (see " + dir + ".log)");
     r.summary = read_summary(dir + "/summary.json");
     r.rss = read_resources(dir + "/resources.json");
-    runs.push_back(std::move(r));
+    return r;
   };
+  // The machine's speed drifts from minute to minute: the in-process loop and each vendor's
+  // lockstep run alternate, `repeats` rounds; a vendor's row is its run of median cycle p50, and
+  // the in-process step the median of the sims'.
+  std::vector<ChildRun> sims;
+  std::vector<double> sim_steps_p50;
+  std::vector<record::RunSummary> sim_summaries;
+  std::map<std::string, std::vector<DdsRun>> by_vendor;
+  std::vector<DdsRun> runs;
   try {
-    for (const auto& v : vendors) dds_run(v, "lockstep", kAsShipped);
+    for (int repeat = 0; repeat < repeats; ++repeat) {
+      auto [sim, summary] = sim_run(repeat);
+      sims.push_back(sim);
+      sim_steps_p50.push_back(summary.timing_ms().total().p50());
+      sim_summaries.push_back(std::move(summary));
+      for (const auto& v : vendors)
+        by_vendor[v].push_back(dds_run(v, "lockstep", kAsShipped, repeats > 1 ? "-" + std::to_string(repeat) : ""));
+    }
+    for (const auto& v : vendors) {
+      auto& all = by_vendor[v];
+      std::vector<DdsRun*> order;
+      for (auto& r : all) order.push_back(&r);
+      std::sort(order.begin(), order.end(), [](const DdsRun* a, const DdsRun* b) {
+        return a->summary.timing_ms().cycle().p50() < b->summary.timing_ms().cycle().p50();
+      });
+      runs.push_back(*order[(order.size() - 1) / 2]);
+    }
     // What the recorder's SCHED_BATCH takes off the cycle, and what the real-time SCHED_FIFO loop
     // would: the first vendor again with each.
     if (!vendors.empty()) {
-      dds_run(vendors.front(), "lockstep", kRecorderNormal);
-      dds_run(vendors.front(), "lockstep", kLoopFifo);
+      runs.push_back(dds_run(vendors.front(), "lockstep", kRecorderNormal, ""));
+      runs.push_back(dds_run(vendors.front(), "lockstep", kLoopFifo, ""));
     }
-    if (realtime_vendor != "none") dds_run(realtime_vendor, "realtime", kAsShipped);
+    if (realtime_vendor != "none") runs.push_back(dds_run(realtime_vendor, "realtime", kAsShipped, ""));
   } catch (const std::exception& e) {
     std::cerr << "fgctl bench services: " << e.what() << '\n';
     return cli::kFailure;
   }
+  const ChildRun& sim = sims.front();
+  std::vector<double> sorted_steps = sim_steps_p50;
+  std::sort(sorted_steps.begin(), sorted_steps.end());
+  const double step_p50 = sorted_steps[(sorted_steps.size() - 1) / 2];
+  // Each round's figures, for the page: the sims' step p50s and each vendor's cycle p50s.
+  std::ostringstream rounds;
+  rounds << "- the " << repeats << " alternated rounds (fgctl sim, then each vendor's lockstep run): in-process step p50";
+  for (const double p50 : sim_steps_p50) rounds << " " << fixed(p50, 3);
+  for (const auto& v : vendors) {
+    rounds << "; " << v << " cycle p50";
+    for (const auto& r : by_vendor[v]) rounds << " " << fixed(r.summary.timing_ms().cycle().p50(), 3);
+  }
+  rounds << " [ms]; each row below is a vendor's run of median cycle, against the median in-process step\n";
 
-  const double step_p50 = in_process.timing_ms().total().p50();
   std::ostringstream cycle;
   cycle << "| run | steps | violations | state → command p50 / p99 / max [ms] | state → command → state (the cycle)"
            " p50 / p99 [ms] | state delivery to the governor (p50 difference) [ms] | governor step p50 [ms] | its NMPC"
@@ -237,13 +276,15 @@ int bench_services(int argc, char** argv, int first) {
   page << "## The services over DDS: the added cycle time and the memory of each service\n\n"
        << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
        << "- machine: " << bench::describe(machine) << "; shared with other work, so times are noisy\n"
-       << "- scenario: `" << scenario << "`; `fgctl sim` once, then `fgctl run` (plant_sim, perception, governor and"
-          " nmpc as separate processes on loopback DDS) per vendor in lockstep, the first vendor's once more with"
-          " the recorder in the normal class, and once in real time\n"
+       << "- scenario: `" << scenario << "`; `fgctl sim`, then `fgctl run` (plant_sim, perception, governor and"
+          " nmpc as separate processes on loopback DDS) per vendor in lockstep, " << repeats << " rounds; then the first"
+          " vendor's once more with the recorder in the normal class and once with the loop in SCHED_FIFO, and once in"
+          " real time\n"
+       << rounds.str()
        << "- state → command: from the plant state's source time to the command's (both written by their"
           " services on one clock): the governor's whole step over DDS, three hops (state, NMPC request, NMPC"
           " answer). The cycle: from state k's source time to state k + 1's, in lockstep, where the plant steps"
-          " once command k has come: four hops, and the plant's integration (20 RK4 substeps, counted against DDS"
+          " once command k has come, on the DDS thread that delivers it: four hops, and the plant's integration (20 RK4 substeps, counted against DDS"
           " here). DDS adds = the cycle's p50 − the in-process step p50 (`fgctl sim`: governor and NMPC in one"
           " loop). What the vendor's own transport takes for those hops on this machine: the DDS section below\n"
        << "- where it goes (from fg/governor/status of every step): the governor step runs from taking the state to"
@@ -257,8 +298,9 @@ int bench_services(int argc, char** argv, int first) {
           " vendor's lockstep run again, right after it, with `--recorder-sched normal` and with `--loop-priority 20`"
           " (plant_sim and the governor in SCHED_FIFO, as in real time), for what each setting takes off the cycle"
           " (one run each, not alternated; not counted against the goal)\n"
-       << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss); those two runs"
-          " are left out (the same processes again)\n\n"
+       << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss), of the runs in the"
+          " table (the in-process loop: its first round); the two variant runs are left out (the same processes"
+          " again)\n\n"
        << cycle.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "
@@ -273,7 +315,8 @@ int bench_services(int argc, char** argv, int first) {
   if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
   std::cout << cycle.str() << "\n" << memory.str() << "\noutputs: " << out_dir << "/services.md"
             << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
-  bool violated = in_process.safety().violations() > 0;
+  bool violated = false;
+  for (const auto& s : sim_summaries) violated = violated || s.safety().violations() > 0;
   for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
   return violated ? cli::kSafetyViolated : cli::kOk;
 }

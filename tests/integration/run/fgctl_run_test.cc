@@ -238,12 +238,23 @@ TEST(FgctlRun, RealTimeModeCompletesAndReportsLatency) {
 TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   const std::string dir = temp_dir("bench_services");
   const std::string page = dir + "/RESULTS.md";
-  const auto r = run_fgctl("bench services --quiet --vendors cyclonedds --realtime-vendor none --domain 146 --scenario " +
-                           scenario("paper_fig3") + " --out " + dir + "/runs --results " + page);
+  const auto r = run_fgctl("bench services --quiet --vendors cyclonedds --realtime-vendor none --repeats 2 --domain 146 "
+                           "--scenario " + scenario("paper_fig3") + " --out " + dir + "/runs --results " + page);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string text = fg::testing::read_file(page);
   EXPECT_NE(text.find("<!-- bench:services -->"), std::string::npos) << text;
-  EXPECT_NE(text.find("| lockstep, cyclonedds | 501 | 0 |"), std::string::npos) << text;
+  // Two alternated rounds, each with its figures; one row per vendor.
+  const auto rounds_at = text.find("- the 2 alternated rounds");
+  ASSERT_NE(rounds_at, std::string::npos) << text;
+  const std::string rounds = text.substr(rounds_at, text.find('\n', rounds_at) - rounds_at);
+  std::istringstream cycles(rounds.substr(rounds.find("cyclonedds cycle p50") + 20));
+  double first = 0.0, second = 0.0;
+  EXPECT_TRUE(cycles >> first >> second) << rounds;
+  EXPECT_GT(first, 0.0);
+  EXPECT_GT(second, 0.0);
+  const auto row_at = text.find("| lockstep, cyclonedds | 501 | 0 |");
+  EXPECT_NE(row_at, std::string::npos) << text;
+  EXPECT_EQ(text.find("| lockstep, cyclonedds | ", row_at + 1), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds, recorder in the normal class | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds, loop in SCHED_FIFO | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("DDS adds to the state → command → state cycle, lockstep p50"), std::string::npos) << text;
