@@ -99,10 +99,10 @@ struct DdsRun {
 
 int bench_services(int argc, char** argv, int first) {
   cli::Args args("fgctl bench services",
-                 "The four services over DDS beside the in-process loop: `fgctl sim` once, then `fgctl run`\n"
-                 "in lockstep for each vendor (and for the first once more with the recorder in the normal\n"
-                 "scheduling class, not SCHED_BATCH, and once with the loop in SCHED_FIFO, as in real time) and\n"
-                 "once in real time, each as a child process. Reports what\n"
+                 "The four services over DDS beside the in-process loop: `fgctl sim`, then `fgctl run` in\n"
+                 "lockstep for each vendor, alternated for --repeats rounds; then the first vendor once more\n"
+                 "with the recorder in the normal scheduling class, not SCHED_BATCH, and once with the loop in\n"
+                 "SCHED_FIFO, as in real time; and once in real time, each as a child process. Reports what\n"
                  "DDS adds to the control cycle (state k written -> state k+1 written in lockstep, p50,\n"
                  "against the in-process step) and the peak RSS of every service and of the in-process run,\n"
                  "against the goals of issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays\n"
@@ -183,17 +183,17 @@ int bench_services(int argc, char** argv, int first) {
   // The machine's speed drifts from minute to minute: the in-process loop and each vendor's
   // lockstep run alternate, `repeats` rounds; a vendor's row is its run of median cycle p50, and
   // the in-process step the median of the sims'.
-  std::vector<ChildRun> sims;
+  std::optional<ChildRun> sim;  // the first round's: the memory of the in-process loop
   std::vector<double> sim_steps_p50;
-  std::vector<record::RunSummary> sim_summaries;
+  bool violated = false;
   std::map<std::string, std::vector<DdsRun>> by_vendor;
   std::vector<DdsRun> runs;
   try {
     for (int repeat = 0; repeat < repeats; ++repeat) {
-      auto [sim, summary] = sim_run(repeat);
-      sims.push_back(sim);
+      const auto [child, summary] = sim_run(repeat);
+      if (!sim) sim = child;
       sim_steps_p50.push_back(summary.timing_ms().total().p50());
-      sim_summaries.push_back(std::move(summary));
+      violated = violated || summary.safety().violations() > 0;
       for (const auto& v : vendors)
         by_vendor[v].push_back(dds_run(v, "lockstep", kAsShipped, repeats > 1 ? "-" + std::to_string(repeat) : ""));
     }
@@ -217,10 +217,7 @@ int bench_services(int argc, char** argv, int first) {
     std::cerr << "fgctl bench services: " << e.what() << '\n';
     return cli::kFailure;
   }
-  const ChildRun& sim = sims.front();
-  std::vector<double> sorted_steps = sim_steps_p50;
-  std::sort(sorted_steps.begin(), sorted_steps.end());
-  const double step_p50 = sorted_steps[(sorted_steps.size() - 1) / 2];
+  const double step_p50 = bench::median(sim_steps_p50);
   // Each round's figures, for the page: the sims' step p50s and each vendor's cycle p50s.
   std::ostringstream rounds;
   rounds << "- the " << repeats << " alternated rounds (fgctl sim, then each vendor's lockstep run): in-process step p50";
@@ -261,8 +258,8 @@ int bench_services(int argc, char** argv, int first) {
 
   std::ostringstream memory;
   memory << "| process | peak RSS [MB] | ÷ limit 50 MB |\n|---|---|---|\n";
-  memory << "| in process: `fgctl sim` (governor, NMPC and plant in one loop) | " << fixed(sim.peak_rss_mb, 1) << " | "
-         << fixed(sim.peak_rss_mb / kServiceRssLimitMb, 2) << " |\n";
+  memory << "| in process: `fgctl sim` (governor, NMPC and plant in one loop) | " << fixed(sim->peak_rss_mb, 1) << " | "
+         << fixed(sim->peak_rss_mb / kServiceRssLimitMb, 2) << " |\n";
   double worst_rss = 0.0;
   for (const auto& r : runs)
     for (const auto& [service, mb] : r.is_variant() ? decltype(r.rss){} : r.rss) {
@@ -315,8 +312,6 @@ int bench_services(int argc, char** argv, int first) {
   if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
   std::cout << cycle.str() << "\n" << memory.str() << "\noutputs: " << out_dir << "/services.md"
             << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
-  bool violated = false;
-  for (const auto& s : sim_summaries) violated = violated || s.safety().violations() > 0;
   for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
   return violated ? cli::kSafetyViolated : cli::kOk;
 }

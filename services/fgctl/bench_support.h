@@ -95,5 +95,6 @@ std::vector<std::optional<double>> reach_times(const record::RunSummary& summary
 std::string format_reach_times(const record::RunSummary& summary);  // "0.00 · 4.35 · never s"
 
 std::string fixed(double value, int decimals);  // printf("%.*f")
+double median(std::vector<double> values);       // of a non-empty list; the mean of the middle two for an even count
 
 }  // namespace fg::fgctl::bench

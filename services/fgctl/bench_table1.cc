@@ -18,6 +18,7 @@ namespace fg::fgctl {
 namespace {
 
 using bench::fixed;
+using bench::median;
 
 // Table I of the paper (Intel Core i7-10710U @ 1.10 GHz, one thread; ms) and its gain margins [%].
 struct PaperColumn {
@@ -51,12 +52,6 @@ struct Column {
   int slowest_step_iterations = 0;
   std::optional<PaperColumn> paper;
 };
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 record::Stats median_stats(const std::vector<record::Stats>& runs) {
   auto field = [&](double (record::Stats::*get)() const) {
