@@ -2,9 +2,12 @@
 // What every closed-loop controller of the simulator (ERG+PSC, FG-NMPC, NMPC alone) offers, and the
 // record each control step leaves: the decision it took and why.
 #include "common/control/governor/dynamic_safety_margin.h"
+#include "common/control/nmpc/nmpc_client.h"
 
 #include <Eigen/Core>
 
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace fg::control {
@@ -43,15 +46,39 @@ struct StepRecord {
   double controller_seconds = 0.0;
 };
 
+// What the first half of a step leaves: the NMPC request it makes, or, when it makes none, the command.
+template <class Model>
+struct StepStart {
+  std::optional<nmpc::NmpcRequest<Model>> request;  // to be answered through finish()
+  typename Model::Input input = Model::Input::Zero();  // the command, when there is no request
+};
+
 template <class Model>
 class Controller {
  public:
   using State = typename Model::State;
   using Input = typename Model::Input;
+  using Reply = nmpc::NmpcReply<Model>;
   virtual ~Controller() = default;
   virtual void reset(const State& x0) = 0;
-  // The command for state x(k) under target r(k) (world position of the target).
+  // The command for state x(k) under target r(k) (world position of the target), the NMPC asked
+  // (at most once) through the controller's own client, which blocks until it answers.
   virtual Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) = 0;
+
+  // The same step in two halves around its NMPC request, for a caller that does not block on the
+  // NMPC (fg_governor resumes the step on the thread that delivers the answer): begin() runs it up
+  // to the request; if it made one, finish() runs the rest from the reply. `record` is the same
+  // object for both halves. A controller that asks no NMPC finishes the step in begin().
+  virtual StepStart<Model> begin(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) {
+    StepStart<Model> start;
+    start.input = step(k, x, r, record);
+    return start;
+  }
+  virtual Input finish(const Reply& reply, StepRecord& record) {
+    (void)reply;
+    (void)record;
+    throw std::logic_error("Controller::finish without a request from begin()");
+  }
 };
 
 }  // namespace fg::control

@@ -17,6 +17,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace fg::control {
@@ -42,6 +44,7 @@ class FgNmpc final : public Controller<Model> {
   using Input = typename Model::Input;
   using Reference = typename Model::Reference;
   using Clock = std::chrono::steady_clock;
+  using Reply = nmpc::NmpcReply<Model>;
 
   // `budget`: the NMPC deadline measured from the request (infinite by default: lockstep).
   FgNmpc(const TerminalLaw<Model>& law, const geometry::ObstacleMap& map, const GovernorTuning& tuning,
@@ -55,94 +58,83 @@ class FgNmpc final : public Controller<Model> {
   void reset(const State& x0) override {
     first_ = true;
     failures_ = 0;
+    pending_.reset();
     const auto& plant = law_->model().continuous();
     v_ = plant.reference_position(plant.reference_of_state(x0));  // line 2
     kappa_ = schedule_.initial;
   }
 
   Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
-    const auto start = Clock::now();
-    double solver_seconds = 0.0;
+    StepStart<Model> started = begin(k, x, r, record);
+    if (!started.request) return started.input;
+    return finish(client_->solve(*started.request), record);  // lines 4 / 20 through the client
+  }
+
+  // Up to the NMPC request of line 4 (k = 0), line 20, or the degraded mode's; or the whole step
+  // when it asks none (lines 36-40).
+  StepStart<Model> begin(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
+    if (pending_) throw std::logic_error("FgNmpc::begin: the step before was not finished");
+    Pending p;
+    p.started = Clock::now();
+    p.x = x;
     record.k = k;
     record.r = r;
-    Input u;
+    StepStart<Model> out;
     if (first_) {  // lines 1-8
       first_ = false;
-      const Reference v = to_reference(v_);  // line 3: v(0) = v(−1)
-      const auto reply = solve(k, x, v, psc_rollout(*law_, x, v, horizon_), &solver_seconds, record);  // line 4
-      record.decision = Decision::kInit;
-      if (reply.solved) {
-        u = reply.solution.inputs.front();                   // line 5
-        trajectory_ = poss(reply.solution, *law_, v);        // lines 6-7
-        record.source = CommandSource::kNmpc;
-        record.reason = "v(0) = m_x^-1(x(0))";
-      } else {  // the paper assumes this solve succeeds; if not, the PSC rollout is the safe backup
-        trajectory_ = psc_rollout(*law_, x, v, horizon_);
-        u = fallback_input(x);
-        trajectory_ = poss(trajectory_, *law_, v);
-        record.source = CommandSource::kFallback;
-        record.reason = "initial NMPC solve failed: " + reply.reason;
-      }
-      kappa_ = schedule_.initial;  // line 8
-      failures_ = reply.solved ? 0 : 1;
+      p.branch = Branch::kInitial;
+      p.v = v_;
+      const Reference v = to_reference(v_);                                   // line 3: v(0) = v(−1)
+      out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));    // line 4
     } else if (degraded(x, record)) {
-      u = degraded_step(k, x, r, &solver_seconds, record);
+      p.branch = Branch::kDegraded;
+      const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();      // line 11, Δ⁺ = Δ(x(k), v(k−1))
+      p.guess = guess_reference(v_, r, record.dsm.value, rho, kappa_, tuning_, schedule_,  // lines 12-18
+                                [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+      record.static_iterations = p.guess.iterations;
+      p.v = p.guess.admissible ? p.guess.v : v_;
+      const Reference v = to_reference(p.v);
+      out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));    // warm-started as line 4
     } else {
-      const Reference v_previous = to_reference(v_);
-      record.dsm = dsm_.evaluate(trajectory_.states.back(), v_previous);       // line 10: Δ(ξ(N|k), v(k−1))
+      p.branch = Branch::kNominal;
+      record.dsm = dsm_.evaluate(trajectory_.states.back(), to_reference(v_));  // line 10: Δ(ξ(N|k), v(k−1))
       const double dsm_plus = std::max(record.dsm.value, 0.0);
       const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();       // line 11
-      const ReferenceGuess guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,  // lines 12-18
-                                                   [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
-      record.static_iterations = guess.iterations;
-      kappa_ = guess.kappa;
-      bool applied = false;
-      if (guess.admissible) {  // line 19
-        const Reference v = to_reference(guess.v);
-        const auto reply = solve(k, x, v, trajectory_, &solver_seconds, record);  // line 20
-        if (reply.solved) {
-          Trajectory<Model> candidate = poss(reply.solution, *law_, v);         // lines 21-22
-          record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);    // line 23
-          record.candidate_evaluated = true;
-          double between_nodes = 0.0;
-          const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
-          if (record.dsm_candidate.value >= 0.0 && inside) {
-            v_ = guess.v;                                  // line 25
-            u = reply.solution.inputs.front();             // line 26
-            trajectory_ = std::move(candidate);            // lines 27-28
-            kappa_ = schedule_.grow(kappa_);               // line 29
-            record.decision = Decision::kApplied;
-            record.source = CommandSource::kNmpc;
-            applied = true;
-          } else if (record.dsm_candidate.value < 0.0) {
-            record.decision = Decision::kDynamicCheckFailed;
-            record.reason = "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0";
-          } else {
-            record.decision = Decision::kDynamicCheckFailed;
-            record.reason = "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
-                            " to a state bound < " + std::to_string(kBetweenNodesTolerance);
-          }
-          failures_ = 0;
-        } else {
-          record.decision = Decision::kSolverFailed;
-          record.reason = reply.reason;
-          ++failures_;
-        }
-        if (!applied) kappa_ = schedule_.shrink(kappa_);  // line 35
+      p.guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,  // lines 12-18
+                                [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+      record.static_iterations = p.guess.iterations;
+      kappa_ = p.guess.kappa;
+      if (p.guess.admissible) {  // line 19
+        p.v = p.guess.v;
+        out.request = request(k, x, to_reference(p.v), trajectory_);         // line 20
       } else {
         record.decision = Decision::kStaticInadmissible;
         record.reason = "no v in V_delta after l_bar tries";
-      }
-      if (!applied) {  // lines 31-34 and 37-40: v(k) = v(k−1), the POSS backup
-        u = fallback_input(x);
-        trajectory_ = poss(trajectory_, *law_, v_previous);
-        record.source = CommandSource::kFallback;
+        out.input = fall_back(x, record);                                    // lines 37-40
       }
     }
-    record.v = v_;
-    record.kappa = kappa_;
-    record.controller_seconds = solver_seconds;
-    record.governor_seconds = std::chrono::duration<double>(Clock::now() - start).count() - solver_seconds;
+    p.asked = Clock::now();
+    if (out.request)
+      pending_ = std::move(p);
+    else
+      close(record, p, p.asked);
+    return out;
+  }
+
+  // From the NMPC's reply to begin()'s request on: lines 5-8, 21-35, or the degraded mode's rest.
+  Input finish(const Reply& reply, StepRecord& record) override {
+    if (!pending_) throw std::logic_error("FgNmpc::finish without a request from begin()");
+    const auto resumed = Clock::now();
+    const Pending p = std::move(*pending_);
+    pending_.reset();
+    record.solver_iterations = reply.sqp_iterations;
+    Input u;
+    switch (p.branch) {
+      case Branch::kInitial: u = finish_initial(p, reply, record); break;
+      case Branch::kNominal: u = finish_nominal(p, reply, record); break;
+      case Branch::kDegraded: u = finish_degraded(p, reply, record); break;
+    }
+    close(record, p, resumed);
     return u;
   }
 
@@ -172,19 +164,92 @@ class FgNmpc final : public Controller<Model> {
     return record.dsm.value >= 0.0;
   }
 
-  // One step of the degraded mode, record.dsm = Δ(x(k), v(k−1)) >= 0 already: lines 11-18 with the
-  // DSM from x(k) (ERG+PSC); the NMPC is asked for the guess, warm-started from the PSC rollout
-  // (line 4's warm start), and applied if it solves and passes line 23; else v moves by ERG+PSC's
-  // line 23 with N = 0 and the PSC (29) is the command.
-  Input degraded_step(int k, const State& x, const Eigen::Vector3d& r, double* solver_seconds, StepRecord& record) {
-    const double dsm_plus = record.dsm.value;
-    const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();  // line 11
-    const ReferenceGuess guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,  // lines 12-18
-                                                 [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
-    record.static_iterations = guess.iterations;
-    const Eigen::Vector3d v_next = guess.admissible ? guess.v : v_;
-    const Reference v = to_reference(v_next);
-    const auto reply = solve(k, x, v, psc_rollout(*law_, x, v, horizon_), solver_seconds, record);
+  // Which part of Algorithm 1 a step between begin() and finish() is in.
+  enum class Branch { kInitial, kNominal, kDegraded };
+  struct Pending {
+    Branch branch = Branch::kNominal;
+    State x = State::Zero();                     // x(k)
+    Eigen::Vector3d v = Eigen::Vector3d::Zero(); // the v(k) the NMPC was asked for
+    ReferenceGuess guess;                        // lines 12-18 (not at k = 0)
+    Clock::time_point started, asked;            // begin() entered; the request made
+  };
+
+  // Lines 5-8 (the paper assumes this solve succeeds; if not, the PSC rollout is the safe backup).
+  Input finish_initial(const Pending& p, const Reply& reply, StepRecord& record) {
+    const Reference v = to_reference(p.v);
+    record.decision = Decision::kInit;
+    Input u;
+    if (reply.solved) {
+      u = reply.solution.inputs.front();             // line 5
+      trajectory_ = poss(reply.solution, *law_, v);  // lines 6-7
+      record.source = CommandSource::kNmpc;
+      record.reason = "v(0) = m_x^-1(x(0))";
+    } else {
+      trajectory_ = psc_rollout(*law_, p.x, v, horizon_);
+      u = fallback_input(p.x);
+      trajectory_ = poss(trajectory_, *law_, v);
+      record.source = CommandSource::kFallback;
+      record.reason = "initial NMPC solve failed: " + reply.reason;
+    }
+    kappa_ = schedule_.initial;  // line 8
+    failures_ = reply.solved ? 0 : 1;
+    return u;
+  }
+
+  // Lines 21-35.
+  Input finish_nominal(const Pending& p, const Reply& reply, StepRecord& record) {
+    const Reference v = to_reference(p.v);
+    if (reply.solved) {
+      Trajectory<Model> candidate = poss(reply.solution, *law_, v);  // lines 21-22
+      record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);  // line 23
+      record.candidate_evaluated = true;
+      failures_ = 0;
+      double between_nodes = 0.0;
+      const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
+      if (record.dsm_candidate.value >= 0.0 && inside) {
+        v_ = p.v;                                // line 25
+        trajectory_ = std::move(candidate);      // lines 27-28
+        kappa_ = schedule_.grow(kappa_);         // line 29
+        record.decision = Decision::kApplied;
+        record.source = CommandSource::kNmpc;
+        return reply.solution.inputs.front();    // line 26
+      }
+      record.decision = Decision::kDynamicCheckFailed;
+      record.reason = record.dsm_candidate.value < 0.0
+                          ? "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0"
+                          : "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
+                                " to a state bound < " + std::to_string(kBetweenNodesTolerance);
+    } else {
+      record.decision = Decision::kSolverFailed;
+      record.reason = reply.reason;
+      ++failures_;
+    }
+    kappa_ = schedule_.shrink(kappa_);  // line 35
+    return fall_back(p.x, record);      // lines 31-34
+  }
+
+  // Lines 31-34 and 37-40: v(k) = v(k−1), the POSS backup.
+  Input fall_back(const State& x, StepRecord& record) {
+    const Input u = fallback_input(x);
+    trajectory_ = poss(trajectory_, *law_, to_reference(v_));
+    record.source = CommandSource::kFallback;
+    return u;
+  }
+
+  // The record's v, κ and times, the step's work split into the governor's and the wait for the NMPC.
+  void close(StepRecord& record, const Pending& p, Clock::time_point resumed) const {
+    record.v = v_;
+    record.kappa = kappa_;
+    record.controller_seconds = std::chrono::duration<double>(resumed - p.asked).count();
+    record.governor_seconds = std::chrono::duration<double>(Clock::now() - resumed + (p.asked - p.started)).count();
+  }
+
+  // The degraded mode's rest, record.dsm = Δ(x(k), v(k−1)) >= 0 from begin(): the NMPC's answer for
+  // the guess is applied if it solved and passes line 23; else v moves by ERG+PSC's line 23 with
+  // N = 0 and the PSC (29) is the command.
+  Input finish_degraded(const Pending& p, const Reply& reply, StepRecord& record) {
+    const Reference v = to_reference(p.v);
+    const ReferenceGuess& guess = p.guess;
     if (reply.solved) {
       Trajectory<Model> candidate = poss(reply.solution, *law_, v);  // lines 21-22
       record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);  // line 23
@@ -192,7 +257,7 @@ class FgNmpc final : public Controller<Model> {
       double between_nodes = 0.0;
       const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
       if (record.dsm_candidate.value >= 0.0 && inside) {  // lines 24-29: the NMPC is back
-        v_ = v_next;
+        v_ = p.v;
         kappa_ = schedule_.grow(guess.kappa);
         trajectory_ = std::move(candidate);
         failures_ = 0;
@@ -214,7 +279,7 @@ class FgNmpc final : public Controller<Model> {
       record.decision = Decision::kHeld;
       record.reason = "degraded: v held; " + why;
     } else {
-      const DsmParts erg = dsm_.evaluate(x, v);  // line 23 with N = 0 (ERG+PSC)
+      const DsmParts erg = dsm_.evaluate(p.x, v);  // line 23 with N = 0 (ERG+PSC)
       if (!record.candidate_evaluated) record.dsm_candidate = erg;
       record.candidate_evaluated = true;
       if (erg.value >= 0.0) {
@@ -230,8 +295,8 @@ class FgNmpc final : public Controller<Model> {
     }
     record.source = CommandSource::kPsc;
     const Reference v_applied = to_reference(v_);
-    trajectory_ = psc_rollout(*law_, x, v_applied, horizon_);  // the backup the NMPC's return starts from
-    return (*law_)(x, v_applied);  // (29), saturated
+    trajectory_ = psc_rollout(*law_, p.x, v_applied, horizon_);  // the backup the NMPC's return starts from
+    return (*law_)(p.x, v_applied);  // (29), saturated
   }
 
   // Lines 32 / 38: u = μ(0|k) + K(ξ(0|k) − x(k)), saturated to the input bounds.
@@ -241,19 +306,14 @@ class FgNmpc final : public Controller<Model> {
     return u.cwiseMax(plant.input_lower()).cwiseMin(plant.input_upper());
   }
 
-  nmpc::NmpcReply<Model> solve(int k, const State& x, const Reference& v, const Trajectory<Model>& warm,
-                               double* seconds, StepRecord& record) {
+  nmpc::NmpcRequest<Model> request(int k, const State& x, const Reference& v, const Trajectory<Model>& warm) const {
     nmpc::NmpcRequest<Model> request;
     request.seq = k;
     request.x = x;
     request.v = v;
     request.warm_start = warm;
-    const auto now = Clock::now();
-    request.deadline = budget_ == Clock::duration::max() ? Clock::time_point::max() : now + budget_;
-    auto reply = client_->solve(request);
-    *seconds += std::chrono::duration<double>(Clock::now() - now).count();
-    record.solver_iterations = reply.sqp_iterations;
-    return reply;
+    request.deadline = budget_ == Clock::duration::max() ? Clock::time_point::max() : Clock::now() + budget_;
+    return request;
   }
 
   const TerminalLaw<Model>* law_;
@@ -272,6 +332,7 @@ class FgNmpc final : public Controller<Model> {
   int degraded_after_ = 0;  // 0: no degraded mode
   int failures_ = 0;        // consecutive solver failures
   Trajectory<Model> trajectory_;  // ξ(·|k), μ(·|k): the POSS backup
+  std::optional<Pending> pending_;  // between begin() and finish()
 };
 
 // The NMPC alone, v = r (the paper's "pure NMPC"): it applies the solver's first input whatever the
@@ -282,30 +343,45 @@ class UngovernedNmpc final : public Controller<Model> {
   using State = typename Model::State;
   using Input = typename Model::Input;
   using Reference = typename Model::Reference;
+  using Reply = nmpc::NmpcReply<Model>;
 
   UngovernedNmpc(const TerminalLaw<Model>& law, nmpc::NmpcClient<Model>& client, int horizon)
       : law_(&law), client_(&client), horizon_(horizon) {}
 
   void reset(const State& x0) override {
     first_ = true;
+    pending_.reset();
     (void)x0;
   }
 
   Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
-    const auto& plant = law_->model().continuous();
-    const Reference v = plant.reference_from_position(r);
+    return finish(client_->solve(*begin(k, x, r, record).request), record);
+  }
+
+  StepStart<Model> begin(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
+    if (pending_) throw std::logic_error("UngovernedNmpc::begin: the step before was not finished");
+    const Reference v = law_->model().continuous().reference_from_position(r);
     record.k = k;
     record.r = r;
     record.v = r;
     record.decision = Decision::kUngoverned;
     if (first_) plan_ = psc_rollout(*law_, x, v, horizon_);
     first_ = false;
-    nmpc::NmpcRequest<Model> request;
-    request.seq = k;
-    request.x = x;
-    request.v = v;
-    request.warm_start = plan_;
-    const auto reply = client_->solve(request);
+    StepStart<Model> out;
+    out.request.emplace();
+    out.request->seq = k;
+    out.request->x = x;
+    out.request->v = v;
+    out.request->warm_start = plan_;
+    pending_ = v;
+    return out;
+  }
+
+  Input finish(const Reply& reply, StepRecord& record) override {
+    if (!pending_) throw std::logic_error("UngovernedNmpc::finish without a request from begin()");
+    const Reference v = *pending_;
+    pending_.reset();
+    const auto& plant = law_->model().continuous();
     record.solver_iterations = reply.sqp_iterations;
     record.controller_seconds = reply.solve_seconds;
     bool usable = reply.status != nmpc::SqpStatus::kNonFiniteInput && reply.status != nmpc::SqpStatus::kQpFailure &&
@@ -332,6 +408,7 @@ class UngovernedNmpc final : public Controller<Model> {
   int horizon_;
   bool first_ = true;
   Trajectory<Model> plan_;  // the shifted previous solution: the warm start
+  std::optional<Reference> pending_;  // between begin() and finish(): the v = r asked for
 };
 
 }  // namespace fg::control
