@@ -83,106 +83,140 @@ std::optional<Reply> DdsNmpcClient::accept(const Request& request, std::uint64_t
   return reply;
 }
 
-Reply DdsNmpcClient::solve(const Request& request) {
+std::string DdsNmpcClient::reported_dead(const dds::ReaderStatus& solvers) const {
+  // None alive by its vendor's word ("liveliness lost"), or none matched at all ("none matched": a
+  // killed service's writer is unmatched once its participant's lease ends), and no answer lately
+  // to prove one alive.
+  if (solvers.alive_writers > 0 || (last_heard_ && Clock::now() - *last_heard_ < kProofOfLife)) return {};
+  return solvers.matched_writers == 0 ? "none matched" : "liveliness lost";
+}
+
+Reply DdsNmpcClient::end(Reply reply) {
+  in_flight_.reset();
+  return reply;
+}
+
+Reply DdsNmpcClient::answered(Reply reply) {
+  last_answered_seq_ = in_flight_->request.seq;
+  last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - in_flight_->sent).count();
+  last_solver_seconds_ = reply.solve_seconds;
+  return end(std::move(reply));
+}
+
+Reply DdsNmpcClient::without_solution() {
+  if (in_flight_->unsolved) return answered(*in_flight_->unsolved);
+  if (!in_flight_->rejection.empty())
+    return answered(not_solved(control::nmpc::SqpStatus::kNonFiniteInput, "solution rejected: " + in_flight_->rejection));
+  return end(not_solved(control::nmpc::SqpStatus::kDeadline, ""));
+}
+
+std::optional<Reply> DdsNmpcClient::start(const Request& request, const dds::ReaderStatus& solvers) {
   ++counters_.requests;
+  in_flight_.reset();
   last_wait_seconds_ = last_solver_seconds_ = 0.0;
   const auto sent = Clock::now();
   const double budget_s =
       request.deadline == Clock::time_point::max() ? 1e9 : std::chrono::duration<double>(request.deadline - sent).count();
   if (budget_s <= 0.0) return not_solved(control::nmpc::SqpStatus::kDeadline, "no time left for the NMPC");
-  // Why no solver is waited for: none alive by its vendor's word ("liveliness lost"), or none
-  // matched at all ("none matched": a killed service's writer is unmatched once its participant's
-  // lease ends), and no answer lately to prove one alive; empty while one is.
-  const auto reported_dead = [&]() -> std::string {
-    const dds::ReaderStatus status = solutions_->status();
-    if (status.alive_writers > 0 || (last_heard_ && Clock::now() - *last_heard_ < kProofOfLife)) return {};
-    return status.matched_writers == 0 ? "none matched" : "liveliness lost";
-  };
-  bool probing = !reported_dead().empty();
-  Clock::time_point deadline = probing ? std::min(request.deadline, sent + kProbeWindow) : request.deadline;
-  const std::uint64_t map_version = map_version_();
-  const dds::NmpcRequest message = to_message(request, vehicle_id_, map_version, budget_s);
-  requests_->write(message);
-  auto last_sent = sent;
-  const auto answered = [&](const Reply& reply) {
-    last_answered_seq_ = request.seq;
-    last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - sent).count();
-    last_solver_seconds_ = reply.solve_seconds;
-    return reply;
-  };
-  int answers = 0;                  // to this request, valid or not
-  std::optional<Reply> unsolved;    // a valid answer saying the solver did not solve
-  std::string rejection;            // why the last invalid answer was rejected
-  auto without_solution = [&]() {
-    if (unsolved) return answered(*unsolved);
-    if (!rejection.empty()) return answered(not_solved(control::nmpc::SqpStatus::kNonFiniteInput, "solution rejected: " + rejection));
-    return not_solved(control::nmpc::SqpStatus::kDeadline, "");
-  };
+  InFlight f;
+  f.request = request;
+  f.map_version = map_version_();
+  f.budget_s = budget_s;
+  f.message = to_message(request, vehicle_id_, f.map_version, budget_s);
+  f.sent = f.last_sent = sent;
+  f.probing = !reported_dead(solvers).empty();
+  f.deadline = f.probing ? std::min(request.deadline, sent + kProbeWindow) : request.deadline;
+  requests_->write(f.message);
+  in_flight_ = std::move(f);
+  return std::nullopt;
+}
+
+DdsNmpcClient::Clock::time_point DdsNmpcClient::next_check() const {
+  const auto periodic = Clock::now() + std::chrono::milliseconds(100);
+  return in_flight_ ? std::min(in_flight_->deadline, periodic) : periodic;
+}
+
+std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
+  if (!in_flight_) return std::nullopt;
+  InFlight& f = *in_flight_;
+  const auto now = Clock::now();
+  if (now >= f.deadline) {
+    if (f.answers > 0) return without_solution();
+    if (f.probing) {
+      if (const std::string gone = reported_dead(solvers); !gone.empty()) {
+        ++counters_.solver_not_alive;
+        return end(not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (" + gone + ")"));
+      }
+      f.probing = false;  // a solver matched or came alive during the probe: waited for as usual
+      f.deadline = f.request.deadline;
+      return std::nullopt;
+    }
+    ++counters_.timeouts;
+    last_wait_seconds_ = std::chrono::duration<double>(now - f.sent).count();
+    return end(not_solved(control::nmpc::SqpStatus::kDeadline,
+                          "no NMPC solution within " + std::to_string(static_cast<long>(f.budget_s * 1e3)) + " ms"));
+  }
+  if (const std::string gone = f.probing ? std::string() : reported_dead(solvers); !gone.empty()) {
+    if (f.answers > 0) return without_solution();
+    ++counters_.solver_not_alive;
+    return end(not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (" + gone + ")"));
+  }
+  // Volatile request/reply: a request written while a solver was still matching is lost to it, so
+  // an unanswered one is written again (answers are matched by seq).
+  if (f.answers == 0 && now - f.last_sent >= kResendAfter) {
+    requests_->write(f.message);
+    f.last_sent = Clock::now();
+    ++counters_.resent;
+  }
+  return std::nullopt;
+}
+
+std::optional<Reply> DdsNmpcClient::on_answer(const dds::NmpcSolution& answer, const dds::ReaderStatus& solvers) {
+  last_heard_ = Clock::now();
+  const bool duplicate = last_answered_seq_ && answer.seq == *last_answered_seq_;  // another replica, later than the first
+  if (!in_flight_ || duplicate || answer.seq < in_flight_->request.seq) {
+    ++(duplicate ? counters_.duplicates : counters_.stale);  // stale: an answer to an older (timed-out) request
+    if (in_flight_ && in_flight_->probing) {  // proof of life: wait as for a live solver
+      in_flight_->probing = false;
+      in_flight_->deadline = in_flight_->request.deadline;
+    }
+    return std::nullopt;
+  }
+  InFlight& f = *in_flight_;
+  if (f.probing) {
+    f.probing = false;
+    f.deadline = f.request.deadline;
+  }
+  ++f.answers;
+  std::string reason;
+  if (answer.seq > f.request.seq) {
+    reason = "it answers request " + std::to_string(answer.seq) + ", not yet made";
+  } else if (auto reply = accept(f.request, f.map_version, answer, &reason)) {
+    if (reply->solved) {
+      ++counters_.solved;
+      return answered(std::move(*reply));
+    }
+    f.unsolved = std::move(reply);
+  }
+  if (!reason.empty()) {
+    ++counters_.rejected;
+    f.rejection = reason;
+  }
+  // Every live replica answered and none validly solved: no point waiting for the deadline.
+  if (f.answers >= std::max(1, solvers.alive_writers)) return without_solution();
+  return std::nullopt;
+}
+
+Reply DdsNmpcClient::solve(const Request& request) {
+  if (auto reply = start(request, solutions_->status())) return *reply;
   dds::NmpcSolution answer;
   for (;;) {
-    const auto now = Clock::now();
-    if (now >= deadline) {
-      if (answers > 0) return without_solution();
-      if (probing) {
-        if (const std::string gone = reported_dead(); !gone.empty()) {
-          ++counters_.solver_not_alive;
-          return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (" + gone + ")");
-        }
-        probing = false;  // a solver matched or came alive during the probe: waited for as usual
-        deadline = request.deadline;
-        continue;
-      }
-      ++counters_.timeouts;
-      last_wait_seconds_ = std::chrono::duration<double>(now - sent).count();
-      return not_solved(control::nmpc::SqpStatus::kDeadline,
-                        "no NMPC solution within " + std::to_string(static_cast<long>(budget_s * 1e3)) + " ms");
+    const auto wait = std::max<Clock::duration>(next_check() - Clock::now(), Clock::duration::zero());
+    if (solutions_->take_within(answer, wait)) {
+      if (auto reply = on_answer(answer, solutions_->status())) return *reply;
+    } else if (auto reply = on_time(solutions_->status())) {
+      return *reply;
     }
-    const auto left = deadline - now;
-    if (!solutions_->take_within(answer, std::min<Clock::duration>(left, std::chrono::milliseconds(100)))) {
-      if (const std::string gone = probing ? std::string() : reported_dead(); !gone.empty()) {
-        if (answers > 0) return without_solution();
-        ++counters_.solver_not_alive;
-        return not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (" + gone + ")");
-      }
-      // Volatile request/reply: a request written while a solver was still matching is lost to it,
-      // so an unanswered one is written again (answers are matched by seq).
-      if (answers == 0 && Clock::now() - last_sent >= kResendAfter) {
-        requests_->write(message);
-        last_sent = Clock::now();
-        ++counters_.resent;
-      }
-      continue;
-    }
-    last_heard_ = Clock::now();
-    if (probing) {  // proof of life, if only an older request's answer: wait as for a live solver
-      probing = false;
-      deadline = request.deadline;
-    }
-    if (last_answered_seq_ && answer.seq == *last_answered_seq_) {  // another replica, later than the first
-      ++counters_.duplicates;
-      continue;
-    }
-    if (answer.seq < request.seq) {  // an answer to an older (timed-out) request
-      ++counters_.stale;
-      continue;
-    }
-    ++answers;
-    std::string reason;
-    if (answer.seq > request.seq) {
-      reason = "it answers request " + std::to_string(answer.seq) + ", not yet made";
-    } else if (auto reply = accept(request, map_version, answer, &reason)) {
-      if (reply->solved) {
-        ++counters_.solved;
-        return answered(*reply);
-      }
-      unsolved = std::move(reply);
-    }
-    if (!reason.empty()) {
-      ++counters_.rejected;
-      rejection = reason;
-    }
-    // Every live replica answered and none validly solved: no point waiting for the deadline.
-    if (answers >= std::max(1, solutions_->status().alive_writers)) return without_solution();
   }
 }
 

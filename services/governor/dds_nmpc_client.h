@@ -6,6 +6,11 @@
 // may answer at once. A solver the vendor reports not alive (liveliness lost), or none matched at
 // all (a killed one, once its lease ended), is not waited for: it is only probed, its request written and answers awaited briefly: an answer is proof of life, and
 // hand-back need not wait for the vendor's own liveliness to return.
+// Two ways to use it: solve() blocks until the reply (the NmpcClient of Controller::step); or
+// start(), then on_answer() for each answer taken and on_time() when next_check() comes, for a
+// caller that takes the answers on the thread that delivers them (fg_governor). These three never
+// call the solutions reader: the caller takes the answers and the reader's status itself, outside
+// any lock it holds around them (Fast DDS holds the reader's own lock while it delivers).
 #include "common/dds/participant.h"
 #include "common/geometry/obstacle_map.h"
 #include "services/common/control_stack.h"
@@ -49,6 +54,17 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
 
   Reply solve(const Request& request) override;
 
+  // Writes the request; a reply at once if it cannot be made (no time left). `solvers`: the
+  // solutions reader's status now.
+  std::optional<Reply> start(const Request& request, const dds::ReaderStatus& solvers);
+  // An answer taken from the solutions reader (of any request): the reply if it ends the one in flight.
+  std::optional<Reply> on_answer(const dds::NmpcSolution& answer, const dds::ReaderStatus& solvers);
+  // Time passed: the reply if the deadline (or the solver's absence) ends the request; writes it
+  // again when unanswered for long. Due at next_check() at the latest; earlier calls do no harm.
+  std::optional<Reply> on_time(const dds::ReaderStatus& solvers);
+  bool in_flight() const { return in_flight_.has_value(); }
+  Clock::time_point next_check() const;
+
   const NmpcClientCounters& counters() const { return counters_; }
   double last_wait_seconds() const { return last_wait_seconds_; }      // request written → answer taken
   double last_solver_seconds() const { return last_solver_seconds_; }  // the solver's own report
@@ -60,6 +76,26 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   // The answer's reply if it is a valid one for `request`; else why not in `reason`.
   std::optional<Reply> accept(const Request& request, std::uint64_t map_version, const dds::NmpcSolution& answer,
                               std::string* reason);
+  // Why no solver is waited for, or empty while one is.
+  std::string reported_dead(const dds::ReaderStatus& solvers) const;
+  // Ends the request in flight with `reply`.
+  Reply end(Reply reply);
+  // The request in flight ends with an answer of it (its wait and the solver's time are known).
+  Reply answered(Reply reply);
+  // Ends it without a solution: the valid unsolved answer, else the last rejection, else the deadline.
+  Reply without_solution();
+
+  struct InFlight {
+    Request request;
+    dds::NmpcRequest message;
+    std::uint64_t map_version = 0;
+    double budget_s = 0.0;
+    Clock::time_point sent, last_sent, deadline;
+    bool probing = false;            // only probed: no solver alive by its vendor's word
+    int answers = 0;                 // to this request, valid or not
+    std::optional<Reply> unsolved;   // a valid answer saying the solver did not solve
+    std::string rejection;           // why the last invalid answer was rejected
+  };
 
   const Model* model_;
   dds::Writer<dds::NmpcRequest>* requests_;
@@ -68,6 +104,7 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   const geometry::ObstacleMap* map_;
   std::function<std::uint64_t()> map_version_;
   SolutionTolerances tolerances_;
+  std::optional<InFlight> in_flight_;
   std::optional<std::int64_t> last_answered_seq_;
   std::optional<Clock::time_point> last_heard_;  // when the last answer of any seq was taken
   NmpcClientCounters counters_;

@@ -1,5 +1,8 @@
 // fg_governor: Algorithm 1 as the loop master. On every plant state it runs one step of the
 // governed NMPC (the NMPC across DDS, with a deadline) and publishes the command and its status.
+// The step runs where its inputs arrive: it begins on the thread that delivers the state, and ends
+// on the one that delivers the NMPC's answer, or on the main thread when the deadline passes. No
+// thread hands a sample to another on the way (each hand-over is a wake-up: docs/RESULTS.md).
 #include "common/control/erg_psc.h"
 #include "common/control/fg_nmpc.h"
 #include "services/common/control_stack.h"
@@ -9,9 +12,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <stdexcept>
+#include <vector>
 
 namespace fg::services {
 namespace {
@@ -33,6 +40,299 @@ class TargetSchedule {
 
  private:
   std::map<double, Eigen::Vector3d> by_time_;
+};
+
+// The obstacle maps and targets that came since they were last taken.
+struct Inputs {
+  std::vector<dds::ObstacleMap> maps;
+  std::vector<dds::TargetReference> targets;
+};
+
+// Algorithm 1 driven by the samples' own delivery threads. One mutex orders the threads; no reader
+// is called while it is held (Fast DDS holds a reader's own lock while it calls its listener, so a
+// reader call under our lock could wait for a thread that waits for our lock): samples and the
+// solutions reader's status are taken before it is locked.
+class GovernorLoop {
+ public:
+  struct Parts {
+    control::Controller<Model>* controller = nullptr;
+    DdsNmpcClient* client = nullptr;  // the NMPC's; unused by a controller that asks none
+    dds::Reader<dds::PlantState>* states = nullptr;
+    dds::Reader<dds::NmpcSolution>* solutions = nullptr;
+    dds::Reader<dds::ObstacleMap>* maps = nullptr;
+    dds::Reader<dds::TargetReference>* targets = nullptr;
+    dds::Writer<dds::NmpcRequest>* requests = nullptr;
+    dds::Writer<dds::ControlCommand>* commands = nullptr;
+    dds::Writer<dds::GovernorStatus>* statuses = nullptr;
+  };
+
+  GovernorLoop(std::string vehicle_id, double collision_radius)
+      : vehicle_id_(std::move(vehicle_id)), map_(collision_radius) {}
+
+  // The governor's map, and its version (0 before the first): read under the loop's lock only.
+  const geometry::ObstacleMap& map() const { return map_; }
+  std::uint64_t map_version() const { return map_version_.value_or(0); }
+
+  // The readers' on_data_available, from their creation on; they act between attach() and detach().
+  void on_states() {
+    guarded([&] {
+      std::vector<dds::PlantState> taken;
+      dds::PlantState state;
+      while (parts_.states->take(state)) taken.push_back(state);
+      if (taken.empty()) return;
+      Inputs inputs = take_inputs();
+      const dds::ReaderStatus solvers = parts_.solutions->status();
+      const auto received = Clock::now();
+      std::lock_guard<std::mutex> lock(mutex_);
+      stash(std::move(inputs));
+      for (const auto& s : taken) on_state(s, received, solvers);
+    });
+  }
+  void on_solutions() {
+    guarded([&] {
+      std::vector<dds::NmpcSolution> answers;
+      dds::NmpcSolution answer;
+      while (parts_.solutions->take(answer)) answers.push_back(answer);
+      if (answers.empty()) return;
+      const dds::ReaderStatus solvers = parts_.solutions->status();
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& a : answers)
+        if (auto reply = parts_.client->on_answer(a, solvers); reply && step_) finish(*reply, solvers);
+    });
+  }
+
+  void attach(const Parts& parts) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    parts_ = parts;
+    attached_ = true;
+  }
+  // Waits for the callbacks in progress; after it returns none touches the parts (they may go).
+  void detach() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    attached_ = false;
+    idle_.wait(lock, [&] { return callbacks_ == 0; });
+  }
+
+  // The main thread's part: waits for the map, a target and (when `uses_nmpc`) the NMPC service,
+  // then keeps the NMPC's deadline of each step until a stop is requested. Throws what a delivery
+  // thread's step threw.
+  void run(bool uses_nmpc) {
+    wait_for_start(uses_nmpc);
+    {  // what came before the start
+      const dds::ReaderStatus solvers = parts_.solutions->status();
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (waiting_) {
+        const dds::PlantState first = *waiting_;
+        waiting_.reset();
+        on_state(first, waiting_received_, solvers);
+      }
+    }
+    on_states();
+    while (!stop_requested()) {
+      const dds::ReaderStatus solvers = parts_.solutions->status();
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!failure_.empty()) throw std::runtime_error(failure_);
+      if (step_ && parts_.client->in_flight())
+        if (auto reply = parts_.client->on_time(solvers)) finish(*reply, solvers);
+      wake_at_ = parts_.client->in_flight() ? parts_.client->next_check() : Clock::now() + 100ms;
+      wake_.wait_until(lock, wake_at_);
+    }
+  }
+
+  std::int64_t last_seq() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_seq_.value_or(-1);
+  }
+
+ private:
+  struct Step {
+    std::int64_t seq = 0;
+    Clock::time_point received;
+    control::StepRecord record;
+  };
+
+  // A callback's body, run only while attached; what it throws (it must not throw into the
+  // vendor's thread) stops the loop.
+  template <class Body>
+  void guarded(Body body) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!attached_) return;
+      ++callbacks_;
+    }
+    std::string failure;
+    try {
+      body();
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!failure.empty() && failure_.empty()) {
+      failure_ = failure;
+      wake_.notify_one();
+    }
+    if (--callbacks_ == 0) idle_.notify_all();
+  }
+
+  Inputs take_inputs() {
+    Inputs in;
+    dds::ObstacleMap m;
+    while (parts_.maps->take(m)) in.maps.push_back(m);
+    dds::TargetReference t;
+    while (parts_.targets->take(t)) in.targets.push_back(t);
+    return in;
+  }
+  // Under mutex_: kept for the next step (a step sees one map from begin() to finish()).
+  void stash(Inputs in) {
+    for (auto& m : in.maps) stashed_.maps.push_back(std::move(m));
+    for (auto& t : in.targets) stashed_.targets.push_back(std::move(t));
+  }
+  // Under mutex_, between steps.
+  void apply(const Inputs& in) {
+    for (const auto& m : in.maps) {
+      if (map_version_ && m.version <= *map_version_) continue;
+      try {
+        map_ = map_from(m);
+        map_version_ = m.version;
+        FG_LOG_INFO("obstacle map v%llu: %d obstacles", static_cast<unsigned long long>(m.version), map_.size());
+      } catch (const ConversionError& e) {
+        FG_LOG_WARN("obstacle map rejected: %s", e.what());
+      }
+    }
+    for (const auto& t : in.targets) {
+      schedule_.add(t);
+      FG_LOG_INFO("target %lld: [%.3f, %.3f] from t = %.2f s", static_cast<long long>(t.seq), t.r[0], t.r[1],
+                  t.requested_at_s);
+    }
+  }
+
+  // Before the first step: the map and a target are needed; the NMPC service is waited for a while
+  // (a request sent before it matched would be lost), then the loop starts without it, on the fallback.
+  void wait_for_start(bool uses_nmpc) {
+    const auto started = Clock::now();
+    auto warned = started;
+    bool nmpc_waited = !uses_nmpc;
+    while (!stop_requested()) {
+      Inputs inputs = take_inputs();
+      if (!nmpc_waited) {
+        nmpc_waited = nmpc_matched() || Clock::now() - started > 10s;
+        if (nmpc_waited && Clock::now() - started > 10s && !nmpc_matched())
+          FG_LOG_WARN("no NMPC service after 10 s: starting on the fallback of Algorithm 1");
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stash(std::move(inputs));  // with what the states' callbacks took meanwhile
+        apply(stashed_);
+        stashed_ = {};
+        if (map_version_ && !schedule_.empty() && nmpc_waited) {
+          ready_ = true;
+          return;
+        }
+      }
+      if (Clock::now() - warned > 5s) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        FG_LOG_WARN("still waiting for %s", !map_version_ ? "fg/perception/obstacles"
+                                            : schedule_.empty() ? "fg/mission/target" : "the NMPC service");
+        warned = Clock::now();
+      }
+      parts_.maps->wait(20ms);
+    }
+  }
+  bool nmpc_matched() const {
+    return parts_.requests->status().matched_readers > 0 && parts_.solutions->status().matched_writers > 0;
+  }
+
+  // Under mutex_: a state taken.
+  void on_state(const dds::PlantState& state, Clock::time_point received, const dds::ReaderStatus& solvers) {
+    if (!ready_) {  // kept until the start; the plant asks again meanwhile
+      waiting_ = state;
+      waiting_received_ = received;
+      return;
+    }
+    if (last_seq_ && state.seq <= *last_seq_) {
+      if (state.seq == *last_seq_ && !step_) parts_.commands->write(last_command_);  // the plant asked again
+      return;
+    }
+    if (step_) {  // a later state than the step's: taken once the step ends
+      if (state.seq != step_->seq) {
+        waiting_ = state;
+        waiting_received_ = received;
+      }
+      return;
+    }
+    Model::State x;
+    try {
+      x = state_from(state.x, "plant state x");
+    } catch (const ConversionError& e) {
+      FG_LOG_WARN("state %lld rejected: %s", static_cast<long long>(state.seq), e.what());
+      return;
+    }
+    apply(stashed_);
+    stashed_ = {};
+    if (!last_seq_) parts_.controller->reset(x);  // line 2 (also after a restart in the middle of a run)
+    else if (state.seq != *last_seq_ + 1)
+      FG_LOG_WARN("states %lld..%lld were not seen", static_cast<long long>(*last_seq_ + 1),
+                  static_cast<long long>(state.seq - 1));
+    step_.emplace();
+    step_->seq = state.seq;
+    step_->received = received;
+    control::StepStart<Model> start =
+        parts_.controller->begin(static_cast<int>(state.seq), x, schedule_.at(state.sim_time_s), step_->record);
+    if (!start.request) return complete(start.input, solvers);
+    if (auto reply = parts_.client->start(*start.request, solvers)) return finish(*reply, solvers);
+    if (parts_.client->next_check() < wake_at_) wake_.notify_one();  // this deadline comes before the main thread's wake
+  }
+
+  // Under mutex_: the step's NMPC reply.
+  void finish(const control::nmpc::NmpcReply<Model>& reply, const dds::ReaderStatus& solvers) {
+    complete(parts_.controller->finish(reply, step_->record), solvers);
+  }
+
+  // Under mutex_: the step's command, published with its status; then the state that came meanwhile.
+  void complete(const Model::Input& u, const dds::ReaderStatus& solvers) {
+    const control::StepRecord& record = step_->record;
+    last_command_.vehicle_id = vehicle_id_;
+    last_command_.seq = step_->seq;
+    last_command_.u = to_vector(u);
+    last_command_.v = to_vec3(record.v);
+    last_command_.source = to_message(record.source);
+    parts_.commands->write(last_command_);
+    last_seq_ = step_->seq;
+    dds::GovernorStatus status = to_message(record, vehicle_id_);
+    status.nmpc_time_s = parts_.client->last_solver_seconds();
+    status.transport_time_s = std::max(0.0, parts_.client->last_wait_seconds() - parts_.client->last_solver_seconds());
+    status.total_time_s = std::chrono::duration<double>(Clock::now() - step_->received).count();
+    parts_.statuses->write(status);
+    if (record.decision != control::Decision::kApplied && record.decision != control::Decision::kHeld)
+      FG_LOG_DEBUG("step %lld: %s (%s)", static_cast<long long>(step_->seq), control::decision_name(record.decision),
+                   record.reason.c_str());
+    step_.reset();
+    if (waiting_) {
+      const dds::PlantState next = *waiting_;
+      waiting_.reset();
+      on_state(next, waiting_received_, solvers);
+    }
+  }
+
+  const std::string vehicle_id_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;  // the main thread's
+  std::condition_variable idle_;  // no callback in progress
+  int callbacks_ = 0;             // in progress
+  Clock::time_point wake_at_ = Clock::time_point::max();  // the main thread's next wake
+  Parts parts_;
+  bool attached_ = false;
+  bool ready_ = false;
+  std::string failure_;  // what a delivery thread's step threw
+  geometry::ObstacleMap map_;
+  std::optional<std::uint64_t> map_version_;
+  TargetSchedule schedule_;
+  Inputs stashed_;                            // maps and targets taken, for the next step
+  std::optional<Step> step_;                  // begun, not yet ended
+  std::optional<dds::PlantState> waiting_;    // a state that came while a step was in flight, or before the start
+  Clock::time_point waiting_received_;
+  std::optional<std::int64_t> last_seq_;
+  dds::ControlCommand last_command_;
 };
 
 int governor_main(int argc, char** argv) {
@@ -65,120 +365,48 @@ int governor_main(int argc, char** argv) {
     throw cli::UsageError("--horizon: must be in 1.." + std::to_string(dds::bounds::kMaxHorizon));
 
   auto& p = *c.participant;
-  auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {}, {c.vehicle_id});
+  GovernorLoop loop(c.vehicle_id, c.scenario.vehicle.collision_radius);
+  auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {},
+                                          dds::ReaderOptions(c.vehicle_id, [&loop] { loop.on_states(); }));
   auto maps = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {}, {c.vehicle_id});
   dds::QosOptions target_qos;
   target_qos.history_depth = 16;
   auto targets = p.reader<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, target_qos, {c.vehicle_id});
-  auto solutions = p.reader<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, {}, {c.vehicle_id});
+  auto solutions = p.reader<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, {},
+                                               dds::ReaderOptions(c.vehicle_id, [&loop] { loop.on_solutions(); }));
   auto requests = p.writer<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, writer_options());
   auto commands = p.writer<dds::ControlCommand>(dds::topics::kControlCommand, dds::QosProfile::kCommand, writer_options());
   auto status_writer = p.writer<dds::GovernorStatus>(dds::topics::kGovernorStatus, dds::QosProfile::kStatus, writer_options());
 
   ControlStack stack(c.scenario, horizon);
-  geometry::ObstacleMap known_map(c.scenario.vehicle.collision_radius);
-  std::optional<std::uint64_t> map_version;
-  TargetSchedule schedule;
-  DdsNmpcClient client(stack.model, *requests, *solutions, c.vehicle_id, known_map, [&] { return map_version.value_or(0); });
+  DdsNmpcClient client(stack.model, *requests, *solutions, c.vehicle_id, loop.map(), [&loop] { return loop.map_version(); });
   const auto budget = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(deadline_ms));
   std::unique_ptr<control::Controller<Model>> controller;
   if (controller_name == "fg-nmpc") {
-    auto fg_nmpc = std::make_unique<control::FgNmpc<Model>>(stack.law, known_map, c.scenario.governor, client, horizon, budget);
+    auto fg_nmpc = std::make_unique<control::FgNmpc<Model>>(stack.law, loop.map(), c.scenario.governor, client, horizon, budget);
     if (degraded_mode == "on") fg_nmpc->enable_degraded_mode(degraded_after);
     controller = std::move(fg_nmpc);
   } else if (controller_name == "nmpc")
     controller = std::make_unique<control::UngovernedNmpc<Model>>(stack.law, client, horizon);
   else
-    controller = std::make_unique<control::ErgPsc<Model>>(stack.law, known_map, c.scenario.governor);
+    controller = std::make_unique<control::ErgPsc<Model>>(stack.law, loop.map(), c.scenario.governor);
 
-  auto drain_inputs = [&] {
-    dds::ObstacleMap m;
-    while (maps->take(m)) {
-      if (map_version && m.version <= *map_version) continue;
-      try {
-        known_map = map_from(m);
-        map_version = m.version;
-        FG_LOG_INFO("obstacle map v%llu: %d obstacles", static_cast<unsigned long long>(m.version), known_map.size());
-      } catch (const ConversionError& e) {
-        FG_LOG_WARN("obstacle map rejected: %s", e.what());
-      }
-    }
-    dds::TargetReference t;
-    while (targets->take(t)) {
-      schedule.add(t);
-      FG_LOG_INFO("target %lld: [%.3f, %.3f] from t = %.2f s", static_cast<long long>(t.seq), t.r[0], t.r[1],
-                  t.requested_at_s);
-    }
-  };
-
+  // The callbacks stop touching the controller and the client before these go (the readers, which
+  // call them, were made before and go after).
+  struct Detach {
+    GovernorLoop& loop;
+    ~Detach() { loop.detach(); }
+  } detach{loop};
+  loop.attach({controller.get(), &client, states.get(), solutions.get(), maps.get(), targets.get(), requests.get(),
+               commands.get(), status_writer.get()});
   FG_LOG_INFO("%s, N = %d, NMPC deadline %.1f ms, degraded mode %s; waiting for the obstacle map and a target",
               controller_name.c_str(), horizon, deadline_ms, degraded_mode.c_str());
-  std::optional<std::int64_t> last_seq;
-  dds::ControlCommand last_command;
-  // Before the first step: the map and a target are needed; the NMPC service is waited for a while
-  // (a request sent before it matched would be lost), then the loop starts without it, on the fallback.
-  const auto started = Clock::now();
-  auto warned = started;
-  const bool uses_nmpc = controller_name != "erg-psc";
-  bool nmpc_waited = !uses_nmpc;
-  while (!stop_requested()) {
-    drain_inputs();
-    if (!nmpc_waited) {
-      nmpc_waited = (requests->status().matched_readers > 0 && solutions->status().matched_writers > 0) ||
-                    Clock::now() - started > 10s;
-      if (nmpc_waited && Clock::now() - started > 10s && requests->status().matched_readers == 0)
-        FG_LOG_WARN("no NMPC service after 10 s: starting on the fallback of Algorithm 1");
-    }
-    if (!map_version || schedule.empty() || !nmpc_waited) {
-      if (Clock::now() - warned > 5s) {
-        FG_LOG_WARN("still waiting for %s", !map_version ? "fg/perception/obstacles"
-                                            : schedule.empty() ? "fg/mission/target" : "the NMPC service");
-        warned = Clock::now();
-      }
-      maps->wait(20ms);
-      continue;
-    }
-    dds::PlantState state;
-    if (!states->take_within(state, 100ms)) continue;
-    const auto received = Clock::now();
-    if (last_seq && state.seq <= *last_seq) {
-      if (state.seq == *last_seq) commands->write(last_command);  // the plant asked again
-      continue;
-    }
-    Model::State x;
-    try {
-      x = state_from(state.x, "plant state x");
-    } catch (const ConversionError& e) {
-      FG_LOG_WARN("state %lld rejected: %s", static_cast<long long>(state.seq), e.what());
-      continue;
-    }
-    drain_inputs();
-    if (!last_seq) controller->reset(x);  // line 2 (also after a restart in the middle of a run)
-    else if (state.seq != *last_seq + 1)
-      FG_LOG_WARN("states %lld..%lld were not seen", static_cast<long long>(*last_seq + 1),
-                  static_cast<long long>(state.seq - 1));
-    control::StepRecord record;
-    const Model::Input u = controller->step(static_cast<int>(state.seq), x, schedule.at(state.sim_time_s), record);
-    last_command.vehicle_id = c.vehicle_id;
-    last_command.seq = state.seq;
-    last_command.u = to_vector(u);
-    last_command.v = to_vec3(record.v);
-    last_command.source = to_message(record.source);
-    commands->write(last_command);
-    last_seq = state.seq;
-    dds::GovernorStatus status = to_message(record, c.vehicle_id);
-    status.nmpc_time_s = client.last_solver_seconds();
-    status.transport_time_s = std::max(0.0, client.last_wait_seconds() - client.last_solver_seconds());
-    status.total_time_s = std::chrono::duration<double>(Clock::now() - received).count();
-    status_writer->write(status);
-    if (record.decision != control::Decision::kApplied && record.decision != control::Decision::kHeld)
-      FG_LOG_DEBUG("step %lld: %s (%s)", static_cast<long long>(state.seq), control::decision_name(record.decision),
-                   record.reason.c_str());
-  }
+  loop.run(controller_name != "erg-psc");
+  loop.detach();
   const auto& n = client.counters();
   FG_LOG_INFO("stopped after step %lld; NMPC requests %llu, solved %llu, timeouts %llu, stale %llu, duplicate %llu, "
               "resent %llu, rejected %llu, not alive %llu; states rejected %llu",
-              static_cast<long long>(last_seq.value_or(-1)), static_cast<unsigned long long>(n.requests),
+              static_cast<long long>(loop.last_seq()), static_cast<unsigned long long>(n.requests),
               static_cast<unsigned long long>(n.solved), static_cast<unsigned long long>(n.timeouts),
               static_cast<unsigned long long>(n.stale), static_cast<unsigned long long>(n.duplicates),
               static_cast<unsigned long long>(n.resent), static_cast<unsigned long long>(n.rejected),
