@@ -1,9 +1,9 @@
 // fg_plant_sim: the plant (26) integrated with RK4 substeps; publishes fg/plant/state, applies
 // fg/control/command. Lockstep: state k, then the command answering k, then the step, on the DDS
 // thread that delivers the command. Real time: a step every Ts of the wall clock under the
-// zero-order hold of the latest command; with no command for --command-timeout-ms (the governor
-// died), the failsafe: the PSC (29) hover at the position where it began, u = ū + K(x̄ − x), until
-// commands come again.
+// zero-order hold of the latest command. In both, with no command for --command-timeout-ms (the
+// governor died), the failsafe: the PSC (29) hover at the position where it began,
+// u = ū + K(x̄ − x), until commands come again.
 #include "common/control/simulation.h"
 #include "common/control/terminal_law.h"
 #include "services/common/control_stack.h"
@@ -58,10 +58,11 @@ class LockstepLoop {
     std::function<void(int k)> publish;                    // state k
     std::function<bool(const Model::Input& u)> integrate;  // one step under u; false: the state is no longer finite
   };
-  // The input of a step whose command did not come, given the last one applied.
+  // The input of a step whose command did not come, given the last one applied and whether the
+  // failsafe begins with this step (the step before had a command).
   struct FailsafeInput {
     std::string name;
-    std::function<Model::Input(const Model::Input& last)> input;
+    std::function<Model::Input(const Model::Input& last, bool begins)> input;
   };
   // `first_input`: the last one applied before any command.
   LockstepLoop(Steps steps, FailsafeInput failsafe, int last_step, std::chrono::milliseconds start_timeout,
@@ -83,7 +84,10 @@ class LockstepLoop {
         continue;
       }
       std::lock_guard<std::mutex> lock(mutex_);
-      if (command.seq == k_ && !over()) advance(u);  // older ones, and repeats, are dropped
+      if (command.seq != k_ || over()) continue;  // older ones, and repeats, are dropped
+      if (failsafe_on_) FG_LOG_WARN("step %d: commands again; failsafe off", k_);
+      failsafe_on_ = false;
+      advance(u);
     }
   }
   void attach(dds::Reader<dds::ControlCommand>& commands) {
@@ -112,7 +116,9 @@ class LockstepLoop {
       ++failsafes_;
       FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k_, static_cast<long long>(timeout.count()),
                   failsafe_.name.c_str());
-      advance(failsafe_.input(held_));
+      const bool begins = !failsafe_on_;
+      failsafe_on_ = true;
+      advance(failsafe_.input(held_, begins));
     }
     return !failed_;
   }
@@ -145,6 +151,7 @@ class LockstepLoop {
   int k_ = 0;  // the step whose command is awaited
   bool failed_ = false;
   Model::Input held_;  // the last input applied
+  bool failsafe_on_ = false;  // the last step was the failsafe's
   std::uint64_t failsafes_ = 0;
 };
 
@@ -155,7 +162,7 @@ int plant_main(int argc, char** argv) {
   options.push_back({"command-timeout-ms", "MS",
                      "no command for this long: the failsafe (default 2000 lockstep, 200 real time)", ""});
   options.push_back({"start-timeout-ms", "MS", "lockstep: wait this long for the first command", "60000"});
-  options.push_back({"failsafe", "NAME", "hover (u = m g, 0) | hold (the last command)", "hover"});
+  options.push_back({"failsafe", "NAME", "hover (the PSC (29) hover where the failsafe began) | hold (the last command)", "hover"});
   options.push_back({"process-noise", "STD", "noise on the velocities per step (default off)", "0"});
   options.push_back({"mass-scale", "S", "plant mass / model mass (default 1: no mismatch)", "1"});
   options.push_back({"seed", "N", "noise seed", "1"});
@@ -194,7 +201,7 @@ int plant_main(int argc, char** argv) {
   const model::PlanarQuadrotor plant(truth_parameters);
   const Model fine(plant, ts / s.plant_substeps, 1);
   const Model::Input hover = plant.equilibrium_input(plant.reference_of_state(s.initial_state));
-  // The real-time failsafe's PSC: the controller's nominal model and gain K (not the true plant's).
+  // The failsafe's PSC: the controller's nominal model and gain K (not the true plant's).
   const model::PlanarQuadrotor nominal_plant(s.vehicle);
   const Model nominal(nominal_plant, ts, s.model_substeps);
   const control::TerminalLaw<Model> psc(nominal, s.cost, nominal_plant.reference_of_state(s.initial_state));
@@ -224,14 +231,17 @@ int plant_main(int argc, char** argv) {
     applied = u;
   };
   std::optional<LockstepLoop> lockstep;
+  Model::Reference lockstep_hover_at = plant.reference_of_state(x);  // x̄ of the failsafe (under the loop's lock)
   if (o.mode == Mode::kLockstep)
     lockstep.emplace(LockstepLoop::Steps{publish,
                                          [&](const Model::Input& u) {
                                            step_plant(u);
                                            return x.allFinite();
                                          }},
-                     LockstepLoop::FailsafeInput{failsafe, [&](const Model::Input& last) {
-                                              return o.failsafe == Failsafe::kHover ? hover : last;
+                     LockstepLoop::FailsafeInput{failsafe, [&](const Model::Input& last, bool begins) {
+                                              if (o.failsafe == Failsafe::kHold) return last;
+                                              if (begins) lockstep_hover_at = plant.reference_of_state(x);
+                                              return psc(x, lockstep_hover_at);  // (29): ū + K(x̄ − x), saturated
                                             }},
                      o.steps, o.start_timeout, o.command_timeout, hover);
   // Lockstep: taken and applied on the delivering thread (after lockstep, so destroyed before it).
@@ -284,10 +294,11 @@ int plant_main(int argc, char** argv) {
       } else if (Clock::now() - last_command_at >= o.command_timeout) {
         if (!hover_at) {
           hover_at = plant.reference_of_state(x);
-          FG_LOG_WARN("failsafe: no command for %lld ms at step %d; PSC hover at [%.3f, %.3f]",
-                      static_cast<long long>(o.command_timeout.count()), k, (*hover_at)(0), (*hover_at)(1));
+          FG_LOG_WARN("failsafe: no command for %lld ms at step %d; %s at [%.3f, %.3f]",
+                      static_cast<long long>(o.command_timeout.count()), k,
+                      o.failsafe == Failsafe::kHover ? "PSC hover" : "the last command held", (*hover_at)(0), (*hover_at)(1));
         }
-        held = psc(x, *hover_at);  // (29): ū + K(x̄ − x), saturated
+        if (o.failsafe == Failsafe::kHover) held = psc(x, *hover_at);  // (29): ū + K(x̄ − x), saturated
         ++failsafes;
       } else {
         ++late;  // the last command holds

@@ -159,17 +159,16 @@ INSTANTIATE_TEST_SUITE_P(
 // steps on under its failsafe, one step per --command-timeout-ms, and on the governor's commands
 // again once it is back: every step of the run, each with a command or the failsafe, for each
 // vendor's delivery thread (where the plant applies a command and publishes the next state).
-// Lockstep's failsafe is the open-loop hover (u = m g, 0) and each of its steps is 50 ms of flight,
-// so the timeout is long enough to keep the drift small however long the restarted governor takes
-// to be found again (seen: 3.1 s with Fast DDS; at 100 ms a step that made 31 steps adrift and 95
-// constraint violations).
+// The failsafe is the PSC hover where it began, closed loop: with a timeout of 2 Ts and the restarted
+// governor found up to seconds later (seen: 3.1 s with Fast DDS), the plant flies tens of steps
+// under it without a constraint violation (the open-loop hover it replaced drifted 31 steps into 95).
 class LockstepGovernorAway : public ::testing::TestWithParam<VendorCase> {};
 
 TEST_P(LockstepGovernorAway, PlantStepsOnUnderTheFailsafeAndTakesCommandsAgain) {
   const VendorCase& c = GetParam();
   const std::string dir = temp_dir("away_" + c.name);
   const auto r = run_fgctl("run --quiet --no-figures --mode lockstep --domain " + std::to_string(c.domain) + " " + c.flags +
-                           " --duration 4 --command-timeout-ms 500 --fault restart:governor@1+1 --scenario " +
+                           " --duration 6 --command-timeout-ms 100 --fault restart:governor@1+1 --scenario " +
                            scenario("paper_fig3") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output << read_file(dir + "/logs/plant_sim.log");
   // trajectory.csv: k is column 0, the command's source column 14.
@@ -183,13 +182,13 @@ TEST_P(LockstepGovernorAway, PlantStepsOnUnderTheFailsafeAndTakesCommandsAgain) 
     for (int column = 0; column <= 14 && std::getline(fields, field, ','); ++column) {}
     sources.push_back(field);
   }
-  ASSERT_EQ(sources.size(), 81u);  // k = 0..80: 4 s of 50 ms steps
+  ASSERT_EQ(sources.size(), 121u);  // k = 0..120: 6 s of 50 ms steps
   const auto first_failsafe = std::find(sources.begin(), sources.end(), "failsafe");
   ASSERT_NE(first_failsafe, sources.end()) << "no step under the failsafe";
   EXPECT_GE(first_failsafe - sources.begin(), 19);  // not before the governor went, at t = 1 s
   const auto last_failsafe = std::find(sources.rbegin(), sources.rend(), "failsafe").base();
-  EXPECT_GE(last_failsafe - first_failsafe, 2);  // the governor's 1 s away and its start, 500 ms a step
-  EXPECT_LT(last_failsafe - sources.begin(), 60) << "the governor's commands never came back";
+  EXPECT_GE(last_failsafe - first_failsafe, 10);  // the governor's 1 s away and its start, 100 ms a step
+  EXPECT_LT(last_failsafe - sources.begin(), 110) << "the governor's commands never came back";
   EXPECT_EQ(std::count(last_failsafe, sources.end(), "failsafe"), 0);
   EXPECT_EQ(read_summary(dir).safety().violations(), 0);
   std::filesystem::remove_all(dir);
