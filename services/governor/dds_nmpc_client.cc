@@ -136,9 +136,21 @@ DdsNmpcClient::Clock::time_point DdsNmpcClient::next_check() const {
   return in_flight_ ? std::min(in_flight_->deadline, periodic) : periodic;
 }
 
+Reply DdsNmpcClient::timed_out() {
+  ++counters_.timeouts;
+  last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - in_flight_->sent).count();
+  return end(not_solved(control::nmpc::SqpStatus::kDeadline,
+                        "no NMPC solution within " + std::to_string(static_cast<long>(in_flight_->budget_s * 1e3)) + " ms"));
+}
+
 std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
   if (!in_flight_) return std::nullopt;
   InFlight& f = *in_flight_;
+  if (const std::string gone = f.probing ? std::string() : reported_dead(solvers); !gone.empty()) {
+    if (f.answers > 0) return without_solution();
+    ++counters_.solver_not_alive;
+    return end(not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (" + gone + ")"));
+  }
   const auto now = Clock::now();
   if (now >= f.deadline) {
     if (f.answers > 0) return without_solution();
@@ -151,15 +163,7 @@ std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
       f.deadline = f.request.deadline;
       return std::nullopt;
     }
-    ++counters_.timeouts;
-    last_wait_seconds_ = std::chrono::duration<double>(now - f.sent).count();
-    return end(not_solved(control::nmpc::SqpStatus::kDeadline,
-                          "no NMPC solution within " + std::to_string(static_cast<long>(f.budget_s * 1e3)) + " ms"));
-  }
-  if (const std::string gone = f.probing ? std::string() : reported_dead(solvers); !gone.empty()) {
-    if (f.answers > 0) return without_solution();
-    ++counters_.solver_not_alive;
-    return end(not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service went away (" + gone + ")"));
+    return timed_out();
   }
   // Volatile request/reply: a request written while a solver was still matching is lost to it, so
   // an unanswered one is written again (answers are matched by seq).
@@ -173,6 +177,10 @@ std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
 
 std::optional<Reply> DdsNmpcClient::on_answer(const dds::NmpcSolution& answer, const dds::ReaderStatus& solvers) {
   last_heard_ = Clock::now();
+  if (in_flight_ && *last_heard_ >= in_flight_->request.deadline) {  // taken after the deadline: too late for it
+    ++counters_.stale;
+    return in_flight_->answers > 0 ? without_solution() : timed_out();
+  }
   const bool duplicate = last_answered_seq_ && answer.seq == *last_answered_seq_;  // another replica, later than the first
   if (!in_flight_ || duplicate || answer.seq < in_flight_->request.seq) {
     ++(duplicate ? counters_.duplicates : counters_.stale);  // stale: an answer to an older (timed-out) request

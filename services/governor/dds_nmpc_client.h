@@ -84,6 +84,8 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   Reply answered(Reply reply);
   // Ends it without a solution: the valid unsolved answer, else the last rejection, else the deadline.
   Reply without_solution();
+  // Ends it at its deadline, no answer taken.
+  Reply timed_out();
 
   struct InFlight {
     Request request;

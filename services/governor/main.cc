@@ -118,20 +118,13 @@ class GovernorLoop {
   // thread's step threw.
   void run(bool uses_nmpc) {
     wait_for_start(uses_nmpc);
-    {  // what came before the start
-      const dds::ReaderStatus solvers = parts_.solutions->status();
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (waiting_) {
-        const dds::PlantState first = *waiting_;
-        waiting_.reset();
-        on_state(first, waiting_received_, solvers);
-      }
-    }
     on_states();
     while (!stop_requested()) {
       const dds::ReaderStatus solvers = parts_.solutions->status();
       std::unique_lock<std::mutex> lock(mutex_);
       if (!failure_.empty()) throw std::runtime_error(failure_);
+      // The deadline ends the step even when a delivery thread has just taken an answer and waits
+      // for the lock: that answer comes too late for this step (and proves the solver alive).
       if (step_ && parts_.client->in_flight())
         if (auto reply = parts_.client->on_time(solvers)) finish(*reply, solvers);
       wake_at_ = parts_.client->in_flight() ? parts_.client->next_check() : Clock::now() + 100ms;
@@ -160,15 +153,17 @@ class GovernorLoop {
       if (!attached_) return;
       ++callbacks_;
     }
-    std::string failure;
+    std::optional<std::string> failure;
     try {
       body();
     } catch (const std::exception& e) {
-      failure = e.what();
+      failure = std::string("in a DDS callback: ") + e.what();
+    } catch (...) {
+      failure = "in a DDS callback: an exception of unknown type";
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!failure.empty() && failure_.empty()) {
-      failure_ = failure;
+    if (failure && failure_.empty()) {
+      failure_ = *failure;
       wake_.notify_one();
     }
     if (--callbacks_ == 0) idle_.notify_all();
@@ -214,6 +209,7 @@ class GovernorLoop {
     bool nmpc_waited = !uses_nmpc;
     while (!stop_requested()) {
       Inputs inputs = take_inputs();
+      const dds::ReaderStatus solvers = parts_.solutions->status();
       if (!nmpc_waited) {
         nmpc_waited = nmpc_matched() || Clock::now() - started > 10s;
         if (nmpc_waited && Clock::now() - started > 10s && !nmpc_matched())
@@ -221,11 +217,17 @@ class GovernorLoop {
       }
       {
         std::lock_guard<std::mutex> lock(mutex_);
+        if (!failure_.empty()) throw std::runtime_error(failure_);
         stash(std::move(inputs));  // with what the states' callbacks took meanwhile
         apply(stashed_);
         stashed_ = {};
         if (map_version_ && !schedule_.empty() && nmpc_waited) {
           ready_ = true;
+          if (waiting_) {  // the latest state that came before the start
+            const dds::PlantState first = *waiting_;
+            waiting_.reset();
+            on_state(first, waiting_received_, solvers);
+          }
           return;
         }
       }
@@ -245,8 +247,7 @@ class GovernorLoop {
   // Under mutex_: a state taken.
   void on_state(const dds::PlantState& state, Clock::time_point received, const dds::ReaderStatus& solvers) {
     if (!ready_) {  // kept until the start; the plant asks again meanwhile
-      waiting_ = state;
-      waiting_received_ = received;
+      keep_waiting(state, received);
       return;
     }
     if (last_seq_ && state.seq <= *last_seq_) {
@@ -254,10 +255,7 @@ class GovernorLoop {
       return;
     }
     if (step_) {  // a later state than the step's: taken once the step ends
-      if (state.seq != step_->seq) {
-        waiting_ = state;
-        waiting_received_ = received;
-      }
+      if (state.seq != step_->seq) keep_waiting(state, received);
       return;
     }
     Model::State x;
@@ -281,6 +279,13 @@ class GovernorLoop {
     if (!start.request) return complete(start.input, solvers);
     if (auto reply = parts_.client->start(*start.request, solvers)) return finish(*reply, solvers);
     if (parts_.client->next_check() < wake_at_) wake_.notify_one();  // this deadline comes before the main thread's wake
+  }
+
+  // Under mutex_: the latest state not yet stepped.
+  void keep_waiting(const dds::PlantState& state, Clock::time_point received) {
+    if (waiting_ && waiting_->seq >= state.seq) return;
+    waiting_ = state;
+    waiting_received_ = received;
   }
 
   // Under mutex_: the step's NMPC reply.

@@ -184,5 +184,50 @@ TEST_F(DdsNmpcClientTest, ALateAnswerToAProbeIsProofOfLife) {
   EXPECT_EQ(client_.solve(request(3, 5000ms)).reason, "did not converge");
 }
 
+// The split phase (the governor service's way): the answer is handed in by the caller, and time
+// by on_time(). Before the deadline on_time() waits on; an answer taken after it is too late.
+TEST_F(DdsNmpcClientTest, SplitPhaseEndsAtTheDeadlineAndTakesNoLaterAnswer) {
+  solver_.vendor_says_alive = true;
+  solver_.answer_after = 60ms;
+  ASSERT_FALSE(client_.start(request(1, 20ms), solutions_.status()).has_value());
+  EXPECT_TRUE(client_.in_flight());
+  EXPECT_FALSE(client_.on_time(solutions_.status()).has_value());  // before the deadline
+  std::this_thread::sleep_until(client_.next_check());
+  const auto at_deadline = client_.on_time(solutions_.status());
+  ASSERT_TRUE(at_deadline.has_value());
+  EXPECT_EQ(at_deadline->reason.rfind("no NMPC solution within ", 0), 0u) << at_deadline->reason;
+  EXPECT_FALSE(client_.in_flight());
+  EXPECT_EQ(client_.counters().timeouts, 1u);
+  dds::NmpcSolution answer;
+  ASSERT_TRUE(solutions_.take_within(answer, 1s));  // request 1's, with none in flight
+  EXPECT_FALSE(client_.on_answer(answer, solutions_.status()).has_value());
+  EXPECT_EQ(client_.counters().stale, 1u);
+
+  // The next request's answer is taken after its deadline: it ends the request, unused.
+  ASSERT_FALSE(client_.start(request(2, 20ms), solutions_.status()).has_value());
+  ASSERT_TRUE(solutions_.take_within(answer, 1s));
+  ASSERT_EQ(answer.seq, 2);
+  const auto late = client_.on_answer(answer, solutions_.status());
+  ASSERT_TRUE(late.has_value());
+  EXPECT_FALSE(late->solved);
+  EXPECT_EQ(late->reason.rfind("no NMPC solution within ", 0), 0u) << late->reason;  // not the answer's
+  EXPECT_EQ(client_.counters().timeouts, 2u);
+  EXPECT_EQ(client_.counters().stale, 2u);
+  EXPECT_FALSE(client_.in_flight());
+}
+
+// An answer in time ends the request with it; a replica's second answer is counted, not used.
+TEST_F(DdsNmpcClientTest, SplitPhaseTakesTheFirstAnswerInTime) {
+  solver_.vendor_says_alive = true;
+  ASSERT_FALSE(client_.start(request(1, 5000ms), solutions_.status()).has_value());
+  dds::NmpcSolution answer;
+  ASSERT_TRUE(solutions_.take_within(answer, 1s));
+  const auto reply = client_.on_answer(answer, solutions_.status());
+  ASSERT_TRUE(reply.has_value());
+  EXPECT_EQ(reply->reason, "did not converge");
+  EXPECT_FALSE(client_.on_answer(answer, solutions_.status()).has_value());
+  EXPECT_EQ(client_.counters().duplicates, 1u);
+}
+
 }  // namespace
 }  // namespace fg::services
