@@ -164,6 +164,17 @@ class FgNmpc final : public Controller<Model> {
     return record.dsm.value >= 0.0;
   }
 
+  // Lines 21-23 for the NMPC's solution under v: the POSS candidate, its DSM (in the record), and
+  // whether it passes: Δ(ξᶜ(N|k+1), v) >= 0 and inside X between the nodes (`between_nodes`: the margin).
+  bool passes_line_23(const Trajectory<Model>& solution, const Reference& v, StepRecord& record,
+                      Trajectory<Model>* candidate, double* between_nodes) const {
+    *candidate = poss(solution, *law_, v);                               // lines 21-22
+    record.dsm_candidate = dsm_.evaluate(candidate->states.back(), v);  // line 23
+    record.candidate_evaluated = true;
+    const bool inside = inside_between_nodes(solution, *candidate, between_nodes);
+    return record.dsm_candidate.value >= 0.0 && inside;
+  }
+
   // Which part of Algorithm 1 a step between begin() and finish() is in.
   enum class Branch { kInitial, kNominal, kDegraded };
   struct Pending {
@@ -200,13 +211,10 @@ class FgNmpc final : public Controller<Model> {
   Input finish_nominal(const Pending& p, const Reply& reply, StepRecord& record) {
     const Reference v = to_reference(p.v);
     if (reply.solved) {
-      Trajectory<Model> candidate = poss(reply.solution, *law_, v);  // lines 21-22
-      record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);  // line 23
-      record.candidate_evaluated = true;
-      failures_ = 0;
+      Trajectory<Model> candidate;
       double between_nodes = 0.0;
-      const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
-      if (record.dsm_candidate.value >= 0.0 && inside) {
+      failures_ = 0;
+      if (passes_line_23(reply.solution, v, record, &candidate, &between_nodes)) {
         v_ = p.v;                                // line 25
         trajectory_ = std::move(candidate);      // lines 27-28
         kappa_ = schedule_.grow(kappa_);         // line 29
@@ -251,12 +259,9 @@ class FgNmpc final : public Controller<Model> {
     const Reference v = to_reference(p.v);
     const ReferenceGuess& guess = p.guess;
     if (reply.solved) {
-      Trajectory<Model> candidate = poss(reply.solution, *law_, v);  // lines 21-22
-      record.dsm_candidate = dsm_.evaluate(candidate.states.back(), v);  // line 23
-      record.candidate_evaluated = true;
+      Trajectory<Model> candidate;
       double between_nodes = 0.0;
-      const bool inside = inside_between_nodes(reply.solution, candidate, &between_nodes);
-      if (record.dsm_candidate.value >= 0.0 && inside) {  // lines 24-29: the NMPC is back
+      if (passes_line_23(reply.solution, v, record, &candidate, &between_nodes)) {  // lines 24-29: the NMPC is back
         v_ = p.v;
         kappa_ = schedule_.grow(guess.kappa);
         trajectory_ = std::move(candidate);

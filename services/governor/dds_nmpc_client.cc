@@ -136,7 +136,8 @@ DdsNmpcClient::Clock::time_point DdsNmpcClient::next_check() const {
   return in_flight_ ? std::min(in_flight_->deadline, periodic) : periodic;
 }
 
-Reply DdsNmpcClient::timed_out() {
+Reply DdsNmpcClient::at_deadline() {
+  if (in_flight_->answers > 0) return without_solution();
   ++counters_.timeouts;
   last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - in_flight_->sent).count();
   return end(not_solved(control::nmpc::SqpStatus::kDeadline,
@@ -153,8 +154,7 @@ std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
   }
   const auto now = Clock::now();
   if (now >= f.deadline) {
-    if (f.answers > 0) return without_solution();
-    if (f.probing) {
+    if (f.probing && f.answers == 0) {
       if (const std::string gone = reported_dead(solvers); !gone.empty()) {
         ++counters_.solver_not_alive;
         return end(not_solved(control::nmpc::SqpStatus::kDeadline, "the NMPC service is not alive (" + gone + ")"));
@@ -163,7 +163,7 @@ std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
       f.deadline = f.request.deadline;
       return std::nullopt;
     }
-    return timed_out();
+    return at_deadline();
   }
   // Volatile request/reply: a request written while a solver was still matching is lost to it, so
   // an unanswered one is written again (answers are matched by seq).
@@ -179,7 +179,7 @@ std::optional<Reply> DdsNmpcClient::on_answer(const dds::NmpcSolution& answer, c
   last_heard_ = Clock::now();
   if (in_flight_ && *last_heard_ >= in_flight_->request.deadline) {  // taken after the deadline: too late for it
     ++counters_.stale;
-    return in_flight_->answers > 0 ? without_solution() : timed_out();
+    return at_deadline();
   }
   const bool duplicate = last_answered_seq_ && answer.seq == *last_answered_seq_;  // another replica, later than the first
   if (!in_flight_ || duplicate || answer.seq < in_flight_->request.seq) {

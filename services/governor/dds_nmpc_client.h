@@ -84,8 +84,8 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   Reply answered(Reply reply);
   // Ends it without a solution: the valid unsolved answer, else the last rejection, else the deadline.
   Reply without_solution();
-  // Ends it at its deadline, no answer taken.
-  Reply timed_out();
+  // Ends it at its deadline: as without_solution() after answers to it, else as timed out.
+  Reply at_deadline();
 
   struct InFlight {
     Request request;

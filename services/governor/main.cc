@@ -42,6 +42,15 @@ class TargetSchedule {
   std::map<double, Eigen::Vector3d> by_time_;
 };
 
+// Every valid sample the reader holds, oldest first.
+template <class T>
+std::vector<T> take_all(dds::Reader<T>& reader) {
+  std::vector<T> taken;
+  T sample;
+  while (reader.take(sample)) taken.push_back(std::move(sample));
+  return taken;
+}
+
 // The obstacle maps and targets that came since they were last taken.
 struct Inputs {
   std::vector<dds::ObstacleMap> maps;
@@ -76,9 +85,7 @@ class GovernorLoop {
   // The readers' on_data_available, from their creation on; they act between attach() and detach().
   void on_states() {
     guarded([&] {
-      std::vector<dds::PlantState> taken;
-      dds::PlantState state;
-      while (parts_.states->take(state)) taken.push_back(state);
+      const std::vector<dds::PlantState> taken = take_all(*parts_.states);
       if (taken.empty()) return;
       Inputs inputs = take_inputs();
       const dds::ReaderStatus solvers = parts_.solutions->status();
@@ -90,9 +97,7 @@ class GovernorLoop {
   }
   void on_solutions() {
     guarded([&] {
-      std::vector<dds::NmpcSolution> answers;
-      dds::NmpcSolution answer;
-      while (parts_.solutions->take(answer)) answers.push_back(answer);
+      const std::vector<dds::NmpcSolution> answers = take_all(*parts_.solutions);
       if (answers.empty()) return;
       const dds::ReaderStatus solvers = parts_.solutions->status();
       std::lock_guard<std::mutex> lock(mutex_);
@@ -169,14 +174,7 @@ class GovernorLoop {
     if (--callbacks_ == 0) idle_.notify_all();
   }
 
-  Inputs take_inputs() {
-    Inputs in;
-    dds::ObstacleMap m;
-    while (parts_.maps->take(m)) in.maps.push_back(m);
-    dds::TargetReference t;
-    while (parts_.targets->take(t)) in.targets.push_back(t);
-    return in;
-  }
+  Inputs take_inputs() { return {take_all(*parts_.maps), take_all(*parts_.targets)}; }
   // Under mutex_: kept for the next step (a step sees one map from begin() to finish()).
   void stash(Inputs in) {
     for (auto& m : in.maps) stashed_.maps.push_back(std::move(m));

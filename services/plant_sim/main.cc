@@ -46,6 +46,40 @@ struct PlantOptions {
   unsigned seed = 1;
 };
 
+// The failsafe of a step without a command, in both modes: the PSC (29) hover at the position where
+// it began, u = ū + K(x̄ − x) with the controller's nominal model and K, or the last command held. It
+// is on from the first such step until a command comes again. `x`: the plant's state, read when
+// called.
+class FailsafeLaw {
+ public:
+  FailsafeLaw(Failsafe kind, const model::PlanarQuadrotor& plant, const control::TerminalLaw<Model>& psc,
+              const Model::State& x)
+      : kind_(kind), plant_(&plant), psc_(&psc), x_(&x) {}
+
+  const char* name() const { return kind_ == Failsafe::kHover ? "hover" : "hold"; }
+  // The input of step k, which had no command; `last`: the input applied before it.
+  Model::Input input(int k, const Model::Input& last) {
+    if (!hover_at_) {
+      hover_at_ = plant_->reference_of_state(*x_);
+      FG_LOG_WARN("failsafe from step %d: %s at [%.3f, %.3f]", k,
+                  kind_ == Failsafe::kHover ? "PSC hover" : "the last command held", (*hover_at_)(0), (*hover_at_)(1));
+    }
+    return kind_ == Failsafe::kHover ? (*psc_)(*x_, *hover_at_) : last;  // (29), saturated
+  }
+  // Step k had a command.
+  void off(int k) {
+    if (hover_at_) FG_LOG_WARN("step %d: commands again; failsafe off", k);
+    hover_at_.reset();
+  }
+
+ private:
+  const Failsafe kind_;
+  const model::PlanarQuadrotor* plant_;
+  const control::TerminalLaw<Model>* psc_;
+  const Model::State* x_;
+  std::optional<Model::Reference> hover_at_;  // x̄, while the failsafe is on
+};
+
 // The lockstep loop. Command k is applied, and state k + 1 published, on the DDS thread that
 // delivers the command (ReaderOptions::on_data_available): no hand-over to a thread of the
 // service's own, one wake-up fewer per cycle. The main thread (run) asks again for a command that
@@ -58,16 +92,10 @@ class LockstepLoop {
     std::function<void(int k)> publish;                    // state k
     std::function<bool(const Model::Input& u)> integrate;  // one step under u; false: the state is no longer finite
   };
-  // The input of a step whose command did not come, given the last one applied and whether the
-  // failsafe begins with this step (the step before had a command).
-  struct FailsafeInput {
-    std::string name;
-    std::function<Model::Input(const Model::Input& last, bool begins)> input;
-  };
-  // `first_input`: the last one applied before any command.
-  LockstepLoop(Steps steps, FailsafeInput failsafe, int last_step, std::chrono::milliseconds start_timeout,
+  // `first_input`: the last one applied before any command. `failsafe` is used under the loop's lock.
+  LockstepLoop(Steps steps, FailsafeLaw& failsafe, int last_step, std::chrono::milliseconds start_timeout,
                std::chrono::milliseconds command_timeout, const Model::Input& first_input)
-      : steps_(std::move(steps)), failsafe_(std::move(failsafe)), last_step_(last_step), start_timeout_(start_timeout),
+      : steps_(std::move(steps)), failsafe_(&failsafe), last_step_(last_step), start_timeout_(start_timeout),
         command_timeout_(command_timeout), held_(first_input) {}
 
   // From the reader's creation on (its on_data_available); takes nothing before attach().
@@ -85,8 +113,7 @@ class LockstepLoop {
       }
       std::lock_guard<std::mutex> lock(mutex_);
       if (command.seq != k_ || over()) continue;  // older ones, and repeats, are dropped
-      if (failsafe_on_) FG_LOG_WARN("step %d: commands again; failsafe off", k_);
-      failsafe_on_ = false;
+      failsafe_->off(k_);
       advance(u);
     }
   }
@@ -115,10 +142,8 @@ class LockstepLoop {
       if (k_ != waiting_for || failed_ || stop_requested()) continue;
       ++failsafes_;
       FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k_, static_cast<long long>(timeout.count()),
-                  failsafe_.name.c_str());
-      const bool begins = !failsafe_on_;
-      failsafe_on_ = true;
-      advance(failsafe_.input(held_, begins));
+                  failsafe_->name());
+      advance(failsafe_->input(k_, held_));
     }
     return !failed_;
   }
@@ -142,7 +167,7 @@ class LockstepLoop {
   }
 
   const Steps steps_;
-  const FailsafeInput failsafe_;
+  FailsafeLaw* failsafe_;
   const int last_step_;
   const std::chrono::milliseconds start_timeout_, command_timeout_;
   std::atomic<dds::Reader<dds::ControlCommand>*> commands_{nullptr};
@@ -151,7 +176,6 @@ class LockstepLoop {
   int k_ = 0;  // the step whose command is awaited
   bool failed_ = false;
   Model::Input held_;  // the last input applied
-  bool failsafe_on_ = false;  // the last step was the failsafe's
   std::uint64_t failsafes_ = 0;
 };
 
@@ -230,20 +254,15 @@ int plant_main(int argc, char** argv) {
       for (int i = Model::kStates / 2; i < Model::kStates; ++i) x(i) += noise(noise_source);
     applied = u;
   };
+  FailsafeLaw failsafe_law(o.failsafe, plant, psc, x);
   std::optional<LockstepLoop> lockstep;
-  Model::Reference lockstep_hover_at = plant.reference_of_state(x);  // x̄ of the failsafe (under the loop's lock)
   if (o.mode == Mode::kLockstep)
     lockstep.emplace(LockstepLoop::Steps{publish,
                                          [&](const Model::Input& u) {
                                            step_plant(u);
                                            return x.allFinite();
                                          }},
-                     LockstepLoop::FailsafeInput{failsafe, [&](const Model::Input& last, bool begins) {
-                                              if (o.failsafe == Failsafe::kHold) return last;
-                                              if (begins) lockstep_hover_at = plant.reference_of_state(x);
-                                              return psc(x, lockstep_hover_at);  // (29): ū + K(x̄ − x), saturated
-                                            }},
-                     o.steps, o.start_timeout, o.command_timeout, hover);
+                     failsafe_law, o.steps, o.start_timeout, o.command_timeout, hover);
   // Lockstep: taken and applied on the delivering thread (after lockstep, so destroyed before it).
   auto commands = p.reader<dds::ControlCommand>(
       dds::topics::kControlCommand, dds::QosProfile::kCommand, {},
@@ -280,7 +299,6 @@ int plant_main(int argc, char** argv) {
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
     auto tick = Clock::now();
     auto last_command_at = tick;
-    std::optional<Model::Reference> hover_at;  // x̄ of the failsafe, while it is on
     for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
       publish(k);
       if (k == o.steps) break;
@@ -289,16 +307,9 @@ int plant_main(int argc, char** argv) {
       if (command_for(k, tick, &u)) {
         held = u;
         last_command_at = Clock::now();
-        if (hover_at) FG_LOG_WARN("step %d: commands again; failsafe off", k);
-        hover_at.reset();
+        failsafe_law.off(k);
       } else if (Clock::now() - last_command_at >= o.command_timeout) {
-        if (!hover_at) {
-          hover_at = plant.reference_of_state(x);
-          FG_LOG_WARN("failsafe: no command for %lld ms at step %d; %s at [%.3f, %.3f]",
-                      static_cast<long long>(o.command_timeout.count()), k,
-                      o.failsafe == Failsafe::kHover ? "PSC hover" : "the last command held", (*hover_at)(0), (*hover_at)(1));
-        }
-        if (o.failsafe == Failsafe::kHover) held = psc(x, *hover_at);  // (29): ū + K(x̄ − x), saturated
+        held = failsafe_law.input(k, held);
         ++failsafes;
       } else {
         ++late;  // the last command holds
