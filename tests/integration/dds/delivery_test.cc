@@ -164,7 +164,10 @@ TEST_P(DdsDelivery, RequestsAnsweredOnTheDeliveryThreadArriveAndStopWithTheReade
   };
   auto reader = answerer->reader<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply, {}, options);
   incoming = reader.get();
+  // Matched on both sides of each link: a volatile request written before the answerer's reader
+  // had matched its writer is not for that reader (seen once, Fast DDS → Cyclone).
   ASSERT_TRUE(requests->wait_for_readers(1, kMatchTimeout));
+  ASSERT_TRUE(reader->wait_for_writers(1, kMatchTimeout));
   ASSERT_TRUE(answers->wait_for_writers(1, kMatchTimeout));
   ASSERT_TRUE(replies->wait_for_readers(1, kMatchTimeout));
   NmpcRequest request = sample<NmpcRequest>();
