@@ -10,3 +10,8 @@ add_executable(cyclone_pingpong cyclone_pingpong.cc)
 target_link_libraries(cyclone_pingpong PRIVATE fg_dds_cyclonedds fg_dds_cyclonedds_types)
 fg_strict(cyclone_pingpong)
 set_target_properties(cyclone_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+# The same for Fast DDS, through its DDS API alone (the backend's participant and QoS mapping).
+add_executable(fastdds_pingpong fastdds_pingpong.cc)
+target_link_libraries(fastdds_pingpong PRIVATE fg_dds_fastdds fg_dds_fastdds_types fastrtps fastcdr)
+fg_strict(fastdds_pingpong)
+set_target_properties(fastdds_pingpong PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

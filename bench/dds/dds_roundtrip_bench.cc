@@ -3,8 +3,11 @@
 // dds_echo process beside it answers with fg/nmpc/solution of the same seq, the benchmark waits for
 // it. One case per vendor pair (requester / echo) and pace: back to back, 1 kHz (about the rate of
 // a lockstep run's hops) and 50 Hz (a hop every 20 ms, as in real time), where waking a sleeping
-// thread dominates. Each case reports the p50 and p90 of its round trips. Run it confined to
-// loopback, beside ddsperf at the same paces: bench/dds/run_dds_bench.sh.
+// thread dominates. Delivery: each side waits for its samples (Reader::take_within), or, for the
+// same-vendor pairs, each side takes them in ReaderOptions::on_data_available and the echo answers
+// from there, as the services do. Each case reports the p50 and p90 of its round trips. Run it
+// confined to loopback, beside ddsperf and the vendors' own APIs at the same paces:
+// bench/dds/run_dds_bench.sh.
 #include "common/dds/participant.h"
 
 #include <benchmark/benchmark.h>
@@ -15,7 +18,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -48,13 +55,14 @@ NmpcRequest request_sample() {
 // dds_echo, from the folder of this binary, for the life of one case.
 class EchoProcess {
  public:
-  EchoProcess(Vendor vendor, int domain_id) {
+  EchoProcess(Vendor vendor, int domain_id, bool listener) {
     std::string self(4096, '\0');
     const ssize_t n = ::readlink("/proc/self/exe", self.data(), self.size());
     self.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
     std::string path = self.substr(0, self.rfind('/') + 1) + "dds_echo";
-    std::string vendor_arg = vendor_name(vendor), domain_arg = std::to_string(domain_id), limit_arg = "120";
-    char* argv[] = {path.data(), vendor_arg.data(), domain_arg.data(), limit_arg.data(), nullptr};
+    std::string vendor_arg = vendor_name(vendor), domain_arg = std::to_string(domain_id), limit_arg = "120",
+                delivery_arg = listener ? "listener" : "waitset";
+    char* argv[] = {path.data(), vendor_arg.data(), domain_arg.data(), limit_arg.data(), delivery_arg.data(), nullptr};
     if (::posix_spawn(&pid_, path.c_str(), nullptr, nullptr, argv, environ) != 0) {
       pid_ = -1;
       throw DdsError("could not start " + path);
@@ -74,6 +82,39 @@ class EchoProcess {
   pid_t pid_ = -1;
 };
 
+// The time the reply awaited was taken, in the reader's on_data_available (listener delivery).
+class Arrivals {
+ public:
+  void expect(std::int64_t seq) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    awaited_ = seq;
+    arrived_.reset();
+  }
+  std::optional<Clock::time_point> wait(std::chrono::nanoseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait_for(lock, timeout, [this] { return arrived_.has_value(); });
+    return arrived_;
+  }
+  // From the reader's delivery thread; `reader` is null until the reader is made.
+  void on_data_available(Reader<NmpcSolution>* reader) {
+    if (reader == nullptr) return;
+    NmpcSolution reply;
+    while (reader->take(reply)) {
+      const auto now = Clock::now();
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (reply.seq != awaited_) continue;
+      arrived_ = now;
+      changed_.notify_one();
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::int64_t awaited_ = -1;
+  std::optional<Clock::time_point> arrived_;
+};
+
 double percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1));
@@ -85,36 +126,60 @@ void BM_RequestReply(benchmark::State& state) {
   const auto requester_vendor = static_cast<Vendor>(state.range(0));
   const auto echo_vendor = static_cast<Vendor>(state.range(1));
   const int rate_hz = static_cast<int>(state.range(2));
+  const bool listener = state.range(3) != 0;
   static int cases = 0;
   const int domain_id = kBenchDomain + cases++;
   state.SetLabel(std::string(vendor_name(requester_vendor)) + "->" + vendor_name(echo_vendor) +
-                 (rate_hz > 0 ? " at " + std::to_string(rate_hz) + " Hz" : " back to back"));
+                 (rate_hz > 0 ? " at " + std::to_string(rate_hz) + " Hz" : " back to back") +
+                 (listener ? ", listener" : ""));
   try {
-    EchoProcess echo(echo_vendor, domain_id);
+    EchoProcess echo(echo_vendor, domain_id, listener);
     ParticipantConfig config;
     config.vendor = requester_vendor;
     config.domain_id = domain_id;
     config.name = "bench-requester";
     auto participant = Participant::create(config);
-    auto solutions = participant->reader<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply);
+    Arrivals arrivals;
+    std::atomic<Reader<NmpcSolution>*> listened{nullptr};
+    ReaderOptions options;
+    if (listener) options.on_data_available = [&] { arrivals.on_data_available(listened.load()); };
+    auto solutions = participant->reader<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply, {}, options);
     auto requests = participant->writer<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply);
     if (!requests->wait_for_readers(1, std::chrono::seconds(15)) ||
         !solutions->wait_for_writers(1, std::chrono::seconds(15))) {
       state.SkipWithError("the echo process was not discovered within 15 s");
       return;
     }
+    if (listener) listened = solutions.get();
     NmpcRequest request = request_sample();
-    NmpcSolution reply;
+    // Writes the next request; the time it was sent.
+    const auto send = [&] {
+      ++request.seq;
+      arrivals.expect(request.seq);
+      const auto sent = Clock::now();
+      requests->write(request);
+      return sent;
+    };
+    // The time the reply to the last request came, none after `timeout`.
+    const auto answered = [&](std::chrono::nanoseconds timeout) -> std::optional<Clock::time_point> {
+      if (listener) return arrivals.wait(timeout);
+      NmpcSolution reply;
+      while (solutions->take_within(reply, timeout)) {
+        if (reply.seq == request.seq) return Clock::now();
+      }
+      return std::nullopt;
+    };
     // Volatile request/reply: a request written before the far end has matched this writer is lost
     // to it (across vendors the two sides match at different times), so the first is written again
     // until it is answered, as the governor does.
     bool warmed = false;
     for (int attempt = 0; attempt < 150 && !warmed; ++attempt) {
-      requests->write(request);
-      while (!warmed && solutions->take_within(reply, std::chrono::milliseconds(100))) warmed = reply.seq == request.seq;
+      send();
+      warmed = answered(std::chrono::milliseconds(100)).has_value();
     }
     if (!warmed) {
       state.SkipWithError("the echo process did not answer within 15 s");
+      listened = nullptr;
       return;
     }
     std::vector<double> round_trips_us;
@@ -125,24 +190,17 @@ void BM_RequestReply(benchmark::State& state) {
         next += period;
         std::this_thread::sleep_until(next);
       }
-      const auto sent = Clock::now();
-      ++request.seq;
-      requests->write(request);
-      bool answered = false;
-      while (solutions->take_within(reply, std::chrono::seconds(2))) {
-        if (reply.seq == request.seq) {
-          answered = true;
-          break;
-        }
-      }
-      const double seconds = std::chrono::duration<double>(Clock::now() - sent).count();
-      if (!answered) {
+      const auto sent = send();
+      const auto arrived = answered(std::chrono::seconds(2));
+      if (!arrived) {
         state.SkipWithError("no reply within 2 s");
         break;
       }
+      const double seconds = std::chrono::duration<double>(*arrived - sent).count();
       state.SetIterationTime(seconds);
       round_trips_us.push_back(seconds * 1e6);
     }
+    listened = nullptr;
     state.counters["p50_us"] = percentile(round_trips_us, 0.5);
     state.counters["p90_us"] = percentile(round_trips_us, 0.9);
   } catch (const std::exception& e) {  // the echo process is stopped on the way out
@@ -153,14 +211,16 @@ void BM_RequestReply(benchmark::State& state) {
 constexpr int kCyclone = static_cast<int>(Vendor::kCycloneDds);
 constexpr int kFast = static_cast<int>(Vendor::kFastDds);
 
+// Every pair waiting for its samples, then the same-vendor pairs with listener delivery.
 void vendor_pairs(benchmark::internal::Benchmark* b, int rate_hz) {
   for (const auto& [requester, echo] : {std::pair{kCyclone, kCyclone}, {kFast, kFast}, {kCyclone, kFast}, {kFast, kCyclone}})
-    b->Args({requester, echo, rate_hz});
+    b->Args({requester, echo, rate_hz, 0});
+  for (const int vendor : {kCyclone, kFast}) b->Args({vendor, vendor, rate_hz, 1});
 }
 
 BENCHMARK(BM_RequestReply)
     ->Name("BM_RequestReply/back_to_back")
-    ->ArgNames({"requester", "echo", "hz"})
+    ->ArgNames({"requester", "echo", "hz", "listener"})
     ->Apply([](benchmark::internal::Benchmark* b) { vendor_pairs(b, 0); })
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
@@ -168,7 +228,7 @@ BENCHMARK(BM_RequestReply)
 // Two seconds of round trips at 1 kHz, five at 50 Hz.
 BENCHMARK(BM_RequestReply)
     ->Name("BM_RequestReply/paced_1kHz")
-    ->ArgNames({"requester", "echo", "hz"})
+    ->ArgNames({"requester", "echo", "hz", "listener"})
     ->Apply([](benchmark::internal::Benchmark* b) { vendor_pairs(b, 1000); })
     ->Iterations(2000)
     ->UseManualTime()
@@ -176,7 +236,7 @@ BENCHMARK(BM_RequestReply)
 
 BENCHMARK(BM_RequestReply)
     ->Name("BM_RequestReply/paced_50Hz")
-    ->ArgNames({"requester", "echo", "hz"})
+    ->ArgNames({"requester", "echo", "hz", "listener"})
     ->Apply([](benchmark::internal::Benchmark* b) { vendor_pairs(b, 50); })
     ->Iterations(250)
     ->UseManualTime()

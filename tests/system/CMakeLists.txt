@@ -16,3 +16,9 @@ set_tests_properties(report_figures PROPERTIES LABELS system SKIP_RETURN_CODE 77
 add_test(NAME bench_table1
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_table1_test.sh $<TARGET_FILE:fgctl> ${CMAKE_SOURCE_DIR})
 set_tests_properties(bench_table1 PROPERTIES LABELS system TIMEOUT 120)
+
+# bench/dds's own-API round trips (cyclone_pingpong, fastdds_pingpong): usage errors, and 50 round
+# trips per vendor and delivery in a private network namespace (domains 130-133).
+add_test(NAME dds_pingpong
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_pingpong_test.sh ${CMAKE_BINARY_DIR}/bench ${CMAKE_SOURCE_DIR})
+set_tests_properties(dds_pingpong PROPERTIES LABELS system TIMEOUT 120)
