@@ -86,6 +86,37 @@ const Variant kAsShipped{};
 const Variant kRecorderNormal{", recorder in the normal class", "-recorder-normal", {"--recorder-sched", "normal"}};
 const Variant kLoopFifo{", loop in SCHED_FIFO", "-loop-fifo", {"--loop-priority", "20"}};
 
+// The vendor's own four hops, the floor under the cycle: two request -> reply round trips through
+// the vendor's API alone with listener delivery (build/bench/cyclone_pingpong, fastdds_pingpong:
+// our messages and QoS, taken and answered on the delivering thread as the services do), back to
+// back and at 1 kHz, between which a lockstep run's hops lie. Empty when the tools are not built.
+struct VendorFloor {
+  std::vector<double> back_to_back_ms, paced_ms;  // one per round
+};
+
+std::optional<double> own_round_trip_us(const std::string& tool, int domain, int rate_hz, const std::string& log) {
+  ChildProcess pong("pong", {tool, "pong", std::to_string(domain), "60", "listener"}, log + ".pong");
+  const ChildRun ping = run_child("ping", {tool, "ping", std::to_string(domain), std::to_string(rate_hz), "2000", "listener"},
+                                  log, 60s);
+  pong.stop();
+  if (ping.exit_code != 0) return std::nullopt;
+  const std::string text = bench::read_text_file(log);
+  const auto at = text.find("p50_us=");
+  if (at == std::string::npos) return std::nullopt;
+  return std::stod(text.substr(at + 7));
+}
+
+void measure_floor(const std::string& fgctl, const std::string& vendor, int domain, const std::string& log,
+                   VendorFloor* floor) {
+  const std::filesystem::path tool = std::filesystem::path(fgctl).parent_path().parent_path() / "bench" /
+                                     (vendor == "cyclonedds" ? "cyclone_pingpong" : "fastdds_pingpong");
+  if (!std::filesystem::exists(tool)) return;
+  if (const auto b2b = own_round_trip_us(tool.string(), domain, 0, log + "-back-to-back.log"))
+    floor->back_to_back_ms.push_back(2 * *b2b / 1000);
+  if (const auto paced = own_round_trip_us(tool.string(), domain, 1000, log + "-1kHz.log"))
+    floor->paced_ms.push_back(2 * *paced / 1000);
+}
+
 struct DdsRun {
   std::string vendor, mode;
   Variant variant;
@@ -142,7 +173,7 @@ int bench_services(int argc, char** argv, int first) {
   std::filesystem::create_directories(out_dir);
   const bool quiet = args.has("quiet");
   const std::string fgctl = self_path();
-  const int total = repeats * (1 + static_cast<int>(vendors.size())) + (vendors.empty() ? 0 : 2) +
+  const int total = repeats * (1 + 2 * static_cast<int>(vendors.size())) + (vendors.empty() ? 0 : 2) +
                     (realtime_vendor == "none" ? 0 : 1);
   int done = 0;
   auto progress = [&](const std::string& what) {
@@ -187,6 +218,7 @@ int bench_services(int argc, char** argv, int first) {
   std::vector<double> sim_steps_p50;
   bool violated = false;
   std::map<std::string, std::vector<DdsRun>> by_vendor;
+  std::map<std::string, VendorFloor> floors;
   std::vector<DdsRun> runs;
   try {
     for (int repeat = 0; repeat < repeats; ++repeat) {
@@ -194,8 +226,11 @@ int bench_services(int argc, char** argv, int first) {
       if (!sim) sim = child;
       sim_steps_p50.push_back(summary.timing_ms().total().p50());
       violated = violated || summary.safety().violations() > 0;
-      for (const auto& v : vendors)
+      for (const auto& v : vendors) {
         by_vendor[v].push_back(dds_run(v, "lockstep", kAsShipped, repeats > 1 ? "-" + std::to_string(repeat) : ""));
+        progress("the vendor's own four hops, " + v);
+        measure_floor(fgctl, v, domain, out_dir + "/own-" + v + "-" + std::to_string(repeat), &floors[v]);
+      }
     }
     for (const auto& v : vendors) {
       auto& all = by_vendor[v];
@@ -256,6 +291,26 @@ int bench_services(int argc, char** argv, int first) {
     }
   }
 
+  // Against the vendor's own four hops, measured in the same rounds: what the rest of the system (the
+  // recorder's and perception's readers, the status topics, the conversions and checks, the plant's
+  // integration, six processes on this machine's cores) adds beyond them.
+  std::ostringstream beyond;
+  beyond << "| vendor | DDS adds to the cycle (p50) [ms] | the vendor's own four hops, back to back / at 1 kHz"
+            " (median of the rounds) [ms] | DDS adds beyond them [ms] |\n|---|---|---|---|\n";
+  for (const auto& r : runs) {
+    if (r.is_variant() || !r.summary.timing_ms().has_cycle()) continue;
+    const double added = r.summary.timing_ms().cycle().p50() - step_p50;
+    const VendorFloor& floor = floors[r.vendor];
+    beyond << "| " << r.vendor << " | " << fixed(added, 3) << " | ";
+    if (floor.back_to_back_ms.empty() || floor.paced_ms.empty()) {
+      beyond << "– (build/bench/*_pingpong not built, or it failed: see " << out_dir << "/own-*.log) | – |\n";
+      continue;
+    }
+    const double b2b = bench::median(floor.back_to_back_ms), paced = bench::median(floor.paced_ms);
+    beyond << fixed(b2b, 3) << " / " << fixed(paced, 3) << " | " << fixed(added - paced, 3) << " to "
+           << fixed(added - b2b, 3) << " |\n";
+  }
+
   std::ostringstream memory;
   memory << "| process | peak RSS [MB] | ÷ limit 50 MB |\n|---|---|---|\n";
   memory << "| in process: `fgctl sim` (governor, NMPC and plant in one loop) | " << fixed(sim->peak_rss_mb, 1) << " | "
@@ -283,7 +338,10 @@ int bench_services(int argc, char** argv, int first) {
           " answer). The cycle: from state k's source time to state k + 1's, in lockstep, where the plant steps"
           " once command k has come, on the DDS thread that delivers it: four hops, and the plant's integration (20 RK4 substeps, counted against DDS"
           " here). DDS adds = the cycle's p50 − the in-process step p50 (`fgctl sim`: governor and NMPC in one"
-          " loop). What the vendor's own transport takes for those hops on this machine: the DDS section below\n"
+          " loop). The vendor's own four hops: two round trips of the same request and answer through the vendor's"
+          " API alone (build/bench/cyclone_pingpong, fastdds_pingpong; our messages and QoS, each side taking and"
+          " answering on the delivering thread as the services do), back to back and at 1 kHz, between which a"
+          " lockstep run's hops lie, measured after each vendor's run of every round (more in the DDS section below)\n"
        << "- where it goes (from fg/governor/status of every step): the governor step runs from taking the state to"
           " writing the command; within it, the NMPC solve is the nmpc service's own solver time and the request →"
           " reply overhead is the governor's wait minus that (two DDS hops, the request's and the answer's"
@@ -298,7 +356,7 @@ int bench_services(int argc, char** argv, int first) {
        << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss), of the runs in the"
           " table (the in-process loop: its first round); the two variant runs are left out (the same processes"
           " again)\n\n"
-       << cycle.str() << "\n" << memory.str() << "\n"
+       << cycle.str() << "\n" << beyond.str() << "\n" << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "
        << (worst_added ? fixed(*worst_added, 3) + " ms" : "–") << " | ≤ " << kAddedCycleGoalMs << " ms | "
@@ -310,7 +368,7 @@ int bench_services(int argc, char** argv, int first) {
        << " MB | " << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
   bench::write_text_file(out_dir + "/services.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
-  std::cout << cycle.str() << "\n" << memory.str() << "\noutputs: " << out_dir << "/services.md"
+  std::cout << cycle.str() << "\n" << beyond.str() << "\n" << memory.str() << "\noutputs: " << out_dir << "/services.md"
             << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
   for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
   return violated ? cli::kSafetyViolated : cli::kOk;

@@ -1,4 +1,4 @@
 # `fgctl run` over real DDS, each test in its own private network namespace (fg_dds_test).
 fg_dds_test(fgctl_run_test LABEL integration TIMEOUT 300 SOURCES fgctl_run_test.cc LIBS fg_topic_record fg_proto)
 target_compile_definitions(fgctl_run_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(fgctl_run_test fgctl)
+add_dependencies(fgctl_run_test fgctl cyclone_pingpong)

@@ -261,6 +261,14 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   EXPECT_NE(text.find("| lockstep, cyclonedds, recorder in the normal class | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("| lockstep, cyclonedds, loop in SCHED_FIFO | 501 | 0 |"), std::string::npos) << text;
   EXPECT_NE(text.find("DDS adds to the state → command → state cycle, lockstep p50"), std::string::npos) << text;
+  // The vendor's own four hops, measured in the same rounds (build/bench/cyclone_pingpong), beside it.
+  const auto beyond_at = text.find("DDS adds beyond them");
+  ASSERT_NE(beyond_at, std::string::npos) << text;
+  const auto floor_at = text.find("| cyclonedds | ", beyond_at);
+  ASSERT_NE(floor_at, std::string::npos) << text;
+  const std::string floor_row = text.substr(floor_at, text.find('\n', floor_at) - floor_at);
+  EXPECT_EQ(floor_row.find("–"), std::string::npos) << "not measured: " << floor_row;
+  EXPECT_NE(floor_row.find(" / "), std::string::npos) << floor_row;
   EXPECT_NE(text.find("<!-- bench:dds -->"), std::string::npos) << "the DDS section's place is kept";
   for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
     EXPECT_NE(text.find(std::string("| ") + service + " (lockstep, cyclonedds) | "), std::string::npos) << service;
