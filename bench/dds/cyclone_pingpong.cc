@@ -9,85 +9,75 @@
 // hand-over to a thread of ours. Bounded: pong stops after MAX_SECONDS, ping after COUNT round trips.
 //   cyclone_pingpong pong DOMAIN [MAX_SECONDS [DELIVERY]]
 //   cyclone_pingpong ping DOMAIN RATE_HZ COUNT [DELIVERY]    (RATE_HZ 0: back to back)
+#include "bench/dds/round_trip.h"
 #include "common/dds/cyclonedds/cyclone_domain.h"
 #include "common/dds/cyclonedds/cyclone_types.h"
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <mutex>
-#include <optional>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <string>
+#include <optional>
 #include <thread>
 #include <vector>
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using fg::bench_dds::Clock;
+using fg::bench_dds::Command;
+using fg::bench_dds::Delivery;
 
-enum class Delivery { kWaitset, kListener };
+constexpr const char* kTool = "cyclone_pingpong";
+constexpr const char* kAbout =
+    "fg/nmpc/request -> fg/nmpc/solution through Cyclone DDS's C API alone (the vendor's own\n"
+    "round trip for fgnmpc's messages and QoS); ping prints the p50 and p90 of COUNT round trips.\n"
+    "waitset (the default): each side waits as the API's Reader::wait does; listener: each side\n"
+    "takes on the delivering thread, and pong answers from there, as the services do.\n";
 
-int usage(const char* why) {
-  std::fprintf(stderr,
-               "cyclone_pingpong: %s\nusage: cyclone_pingpong pong DOMAIN [MAX_SECONDS [waitset|listener]]\n"
-               "       cyclone_pingpong ping DOMAIN RATE_HZ COUNT [waitset|listener]\n",
-               why);
-  return 2;
-}
+// The request/reply profile of common/dds/qos.h, policy by policy; `listener` (may be null) on the
+// reader, which then has no waitset. Deleted with what it contains when it goes.
+class Endpoints {
+ public:
+  Endpoints(long domain, bool ping, const dds_listener_t* listener) {
+    // fgnmpc's built-in loopback-only configuration, as every participant of ours has by default.
+    if (dds_create_domain(static_cast<dds_domainid_t>(domain), fg::dds::cyclone::kLoopbackConfig) < 0) return;
+    participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+    if (participant_ < 0) return;
+    const dds_entity_t requests =
+        dds_create_topic(participant_, &fg_msg_NmpcRequest_desc, "fg/nmpc/request", nullptr, nullptr);
+    const dds_entity_t solutions =
+        dds_create_topic(participant_, &fg_msg_NmpcSolution_desc, "fg/nmpc/solution", nullptr, nullptr);
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(500));
+    dds_qset_resource_limits(qos, 64, 64, 1);
+    writer = dds_create_writer(participant_, ping ? requests : solutions, qos, nullptr);
+    reader = dds_create_reader(participant_, ping ? solutions : requests, qos, listener);
+    dds_delete_qos(qos);
+    if (listener == nullptr && reader > 0) {
+      waitset = dds_create_waitset(participant_);
+      dds_waitset_attach(waitset, dds_create_readcondition(reader, DDS_ANY_STATE), 0);
+    }
+  }
+  ~Endpoints() {
+    if (participant_ > 0) dds_delete(participant_);
+  }
+  Endpoints(const Endpoints&) = delete;
+  Endpoints& operator=(const Endpoints&) = delete;
+
+  bool ok() const { return participant_ > 0 && reader > 0 && writer > 0; }
+  dds_entity_t reader = 0, writer = 0, waitset = 0;
+
+ private:
+  dds_entity_t participant_ = 0;
+};
 
 // Exit code 1: the run could not start (the arguments were fine).
 int unavailable() {
-  std::fprintf(stderr, "%s: could not create the DDS entities\n", "cyclone_pingpong");
+  std::fprintf(stderr, "%s: could not create the DDS entities\n", kTool);
   return 1;
-}
-
-bool whole(const char* text, long low, long high, long* value) {
-  char* end = nullptr;
-  *value = std::strtol(text, &end, 10);
-  return *text != '\0' && *end == '\0' && *value >= low && *value <= high;
-}
-
-bool delivery_named(const std::string& name, Delivery* delivery) {
-  if (name == "waitset") *delivery = Delivery::kWaitset;
-  else if (name == "listener") *delivery = Delivery::kListener;
-  else return false;
-  return true;
-}
-
-struct Endpoints {
-  dds_entity_t participant = 0, reader = 0, writer = 0, waitset = 0;
-  bool ok() const { return participant > 0 && reader > 0 && writer > 0; }
-};
-
-// The request/reply profile of common/dds/qos.h, policy by policy; `listener` (may be null) on the
-// reader, which then has no waitset.
-Endpoints open(long domain, bool ping, const dds_listener_t* listener) {
-  Endpoints e;
-  // fgnmpc's built-in loopback-only configuration, as every participant of ours has by default.
-  if (dds_create_domain(static_cast<dds_domainid_t>(domain), fg::dds::cyclone::kLoopbackConfig) < 0) return e;
-  e.participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
-  if (e.participant < 0) return e;
-  const dds_entity_t requests = dds_create_topic(e.participant, &fg_msg_NmpcRequest_desc, "fg/nmpc/request", nullptr, nullptr);
-  const dds_entity_t solutions =
-      dds_create_topic(e.participant, &fg_msg_NmpcSolution_desc, "fg/nmpc/solution", nullptr, nullptr);
-  dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-  dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
-  dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(500));
-  dds_qset_resource_limits(qos, 64, 64, 1);
-  e.writer = dds_create_writer(e.participant, ping ? requests : solutions, qos, nullptr);
-  e.reader = dds_create_reader(e.participant, ping ? solutions : requests, qos, listener);
-  dds_delete_qos(qos);
-  if (listener == nullptr) {
-    e.waitset = dds_create_waitset(e.participant);
-    dds_waitset_attach(e.waitset, dds_create_readcondition(e.reader, DDS_ANY_STATE), 0);
-  }
-  return e;
 }
 
 void answer(dds_entity_t writer, const fg_msg_NmpcRequest& request) {
@@ -129,84 +119,44 @@ struct Answerer {
   }
 };
 
-// ping's listener: the time the answer awaited was taken, on the thread that delivered it.
-class Arrivals {
- public:
-  void expect(std::int64_t seq) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    awaited_ = seq;
-    arrived_.reset();
-  }
-  std::optional<Clock::time_point> wait(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait_for(lock, timeout, [this] { return arrived_.has_value(); });
-    return arrived_;
-  }
-  static void on_data_available(dds_entity_t reader, void* self) {
-    auto* arrivals = static_cast<Arrivals*>(self);
-    take_all<fg_msg_NmpcSolution>(reader, [&](const fg_msg_NmpcSolution& solution) {
-      const auto now = Clock::now();
-      const std::lock_guard<std::mutex> lock(arrivals->mutex_);
-      if (solution.seq != arrivals->awaited_) return;
-      arrivals->arrived_ = now;
-      arrivals->changed_.notify_one();
-    });
-  }
+// ping's listener: every answer's seq to the clock, on the thread that delivered it.
+void on_answers(dds_entity_t reader, void* clock) {
+  take_all<fg_msg_NmpcSolution>(reader, [&](const fg_msg_NmpcSolution& solution) {
+    static_cast<fg::bench_dds::AnswerClock*>(clock)->taken(solution.seq);
+  });
+}
 
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::int64_t awaited_ = -1;
-  std::optional<Clock::time_point> arrived_;
-};
+// A listener calling `callback` with `arg` on data available; null for waitset delivery.
+dds_listener_t* data_listener(Delivery delivery, void (*callback)(dds_entity_t, void*), void* arg) {
+  if (delivery != Delivery::kListener) return nullptr;
+  dds_listener_t* listener = dds_create_listener(arg);
+  dds_lset_data_available(listener, callback);
+  return listener;
+}
 
-int pong(long domain, long max_seconds, Delivery delivery) {
-  const auto until = Clock::now() + std::chrono::seconds(max_seconds);
+int pong(const Command& command) {
+  const auto until = Clock::now() + std::chrono::seconds(command.max_seconds);
   Answerer answerer;
-  dds_listener_t* listener = nullptr;
-  if (delivery == Delivery::kListener) {
-    listener = dds_create_listener(&answerer);
-    dds_lset_data_available(listener, &Answerer::on_data_available);
-  }
-  const Endpoints e = open(domain, false, listener);
+  dds_listener_t* listener = data_listener(command.delivery, &Answerer::on_data_available, &answerer);
+  const Endpoints e(command.domain, false, listener);
   if (listener != nullptr) dds_delete_listener(listener);
   if (!e.ok()) return unavailable();
   answerer.writer = e.writer;
   while (Clock::now() < until) {
-    if (delivery == Delivery::kListener) {
+    if (command.delivery == Delivery::kListener) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       continue;
     }
     dds_waitset_wait(e.waitset, nullptr, 0, DDS_MSECS(50));
     take_all<fg_msg_NmpcRequest>(e.reader, [&](const fg_msg_NmpcRequest& request) { answer(e.writer, request); });
   }
-  dds_delete(e.participant);
   return 0;
 }
 
-// The time the answer to `seq` came; none after `timeout` without it.
-std::optional<Clock::time_point> answered(const Endpoints& e, Arrivals* arrivals, std::int64_t seq,
-                                          std::chrono::milliseconds timeout) {
-  if (arrivals != nullptr) return arrivals->wait(timeout);
-  const auto until = Clock::now() + timeout;
-  while (Clock::now() < until) {
-    bool ours = false;
-    take_all<fg_msg_NmpcSolution>(e.reader, [&](const fg_msg_NmpcSolution& solution) { ours |= solution.seq == seq; });
-    if (ours) return Clock::now();
-    dds_waitset_wait(e.waitset, nullptr, 0, DDS_MSECS(100));
-  }
-  return std::nullopt;
-}
-
-int ping(long domain, long rate_hz, long count, Delivery delivery) {
-  Arrivals arrivals;
-  Arrivals* listened = delivery == Delivery::kListener ? &arrivals : nullptr;
-  dds_listener_t* listener = nullptr;
-  if (listened != nullptr) {
-    listener = dds_create_listener(listened);
-    dds_lset_data_available(listener, &Arrivals::on_data_available);
-  }
-  const Endpoints e = open(domain, true, listener);
+int ping(const Command& command) {
+  fg::bench_dds::AnswerClock clock;
+  dds_listener_t* listener = data_listener(command.delivery, &on_answers, &clock);
+  const Endpoints e(command.domain, true, listener);
   if (listener != nullptr) dds_delete_listener(listener);
   if (!e.ok()) return unavailable();
   // The sizes of dds_roundtrip_bench's request: N = 5, 6 states, 2 inputs.
@@ -224,74 +174,25 @@ int ping(long domain, long rate_hz, long count, Delivery delivery) {
   request.deadline_s = 0.05;
   const auto send = [&] {
     ++request.seq;
-    arrivals.expect(request.seq);
+    clock.expect(request.seq);
     const auto sent = Clock::now();
     dds_write(e.writer, &request);
     return sent;
   };
-  // Written again until answered: a volatile sample before the match completes is lost.
-  bool warmed = false;
-  for (int attempt = 0; attempt < 150 && !warmed; ++attempt) {
-    send();
-    warmed = answered(e, listened, request.seq, std::chrono::milliseconds(100)).has_value();
-  }
-  int code = 0;
-  std::vector<double> round_trips_us;
-  const auto period = rate_hz > 0 ? std::chrono::nanoseconds(1000000000L / rate_hz) : std::chrono::nanoseconds(0);
-  auto next = Clock::now();
-  for (long i = 0; warmed && i < count; ++i) {
-    if (rate_hz > 0) {
-      next += period;
-      std::this_thread::sleep_until(next);
+  const auto answered = [&](std::chrono::nanoseconds timeout) -> std::optional<Clock::time_point> {
+    if (command.delivery == Delivery::kListener) return clock.wait(timeout);
+    const auto until = Clock::now() + timeout;
+    while (Clock::now() < until) {
+      bool ours = false;
+      take_all<fg_msg_NmpcSolution>(e.reader, [&](const fg_msg_NmpcSolution& s) { ours = ours || s.seq == request.seq; });
+      if (ours) return Clock::now();
+      dds_waitset_wait(e.waitset, nullptr, 0, DDS_MSECS(100));
     }
-    const auto sent = send();
-    const auto arrived = answered(e, listened, request.seq, std::chrono::seconds(2));
-    if (!arrived) {
-      std::fprintf(stderr, "cyclone_pingpong: no answer to %lld within 2 s\n", static_cast<long long>(request.seq));
-      code = 1;
-      break;
-    }
-    round_trips_us.push_back(std::chrono::duration<double, std::micro>(*arrived - sent).count());
-  }
-  if (!warmed) {
-    std::fprintf(stderr, "cyclone_pingpong: no answer within 15 s\n");
-    code = 1;
-  }
-  dds_delete(e.participant);
-  if (code != 0) return code;
-  std::sort(round_trips_us.begin(), round_trips_us.end());
-  std::printf("p50_us=%.3f p90_us=%.3f n=%zu\n", round_trips_us[round_trips_us.size() / 2],
-              round_trips_us[round_trips_us.size() * 9 / 10], round_trips_us.size());
-  return 0;
+    return std::nullopt;
+  };
+  return fg::bench_dds::measure_round_trips(kTool, command.rate_hz, command.count, send, answered);
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "--help") {
-    std::printf("usage: cyclone_pingpong pong DOMAIN [MAX_SECONDS [waitset|listener]]\n"
-                "       cyclone_pingpong ping DOMAIN RATE_HZ COUNT [waitset|listener]\n"
-                "fg/nmpc/request -> fg/nmpc/solution through Cyclone DDS's C API alone (the vendor's own\n"
-                "round trip for fgnmpc's messages and QoS); ping prints the p50 and p90 of COUNT round trips.\n"
-                "waitset (the default): each side waits as the API's Reader::wait does; listener: each side\n"
-                "takes on the delivering thread, and pong answers from there, as the services do.\n");
-    return 0;
-  }
-  if (argc < 3) return usage("too few arguments");
-  const std::string role = argv[1];
-  long domain = 0, a = 0, b = 0;
-  Delivery delivery = Delivery::kWaitset;
-  if (!whole(argv[2], 0, 232, &domain)) return usage("DOMAIN must be 0..232");
-  if (role == "pong") {
-    if (argc > 5 || (argc >= 4 && !whole(argv[3], 1, 3600, &a))) return usage("MAX_SECONDS must be 1..3600");
-    if (argc == 5 && !delivery_named(argv[4], &delivery)) return usage("DELIVERY must be waitset or listener");
-    return pong(domain, argc >= 4 ? a : 300, delivery);
-  }
-  if (role == "ping") {
-    if (argc < 5 || argc > 6 || !whole(argv[3], 0, 100000, &a) || !whole(argv[4], 1, 1000000, &b))
-      return usage("ping needs RATE_HZ (0..100000) and COUNT (1..1000000)");
-    if (argc == 6 && !delivery_named(argv[5], &delivery)) return usage("DELIVERY must be waitset or listener");
-    return ping(domain, a, b, delivery);
-  }
-  return usage("the role must be ping or pong");
-}
+int main(int argc, char** argv) { return fg::bench_dds::run_tool(kTool, kAbout, argc, argv, &ping, &pong); }

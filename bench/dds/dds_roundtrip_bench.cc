@@ -8,6 +8,7 @@
 // from there, as the services do. Each case reports the p50 and p90 of its round trips. Run it
 // confined to loopback, beside ddsperf and the vendors' own APIs at the same paces:
 // bench/dds/run_dds_bench.sh.
+#include "bench/dds/round_trip.h"
 #include "common/dds/participant.h"
 
 #include <benchmark/benchmark.h>
@@ -20,8 +21,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <condition_variable>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -32,7 +31,7 @@ extern char** environ;
 namespace fg::dds {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using bench_dds::Clock;
 
 constexpr int kHorizon = 5;
 constexpr int kStateDim = 6;
@@ -82,39 +81,6 @@ class EchoProcess {
   pid_t pid_ = -1;
 };
 
-// The time the reply awaited was taken, in the reader's on_data_available (listener delivery).
-class Arrivals {
- public:
-  void expect(std::int64_t seq) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    awaited_ = seq;
-    arrived_.reset();
-  }
-  std::optional<Clock::time_point> wait(std::chrono::nanoseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait_for(lock, timeout, [this] { return arrived_.has_value(); });
-    return arrived_;
-  }
-  // From the reader's delivery thread; `reader` is null until the reader is made.
-  void on_data_available(Reader<NmpcSolution>* reader) {
-    if (reader == nullptr) return;
-    NmpcSolution reply;
-    while (reader->take(reply)) {
-      const auto now = Clock::now();
-      const std::lock_guard<std::mutex> lock(mutex_);
-      if (reply.seq != awaited_) continue;
-      arrived_ = now;
-      changed_.notify_one();
-    }
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::int64_t awaited_ = -1;
-  std::optional<Clock::time_point> arrived_;
-};
-
 double percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0.0;
   const auto k = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1));
@@ -139,10 +105,15 @@ void BM_RequestReply(benchmark::State& state) {
     config.domain_id = domain_id;
     config.name = "bench-requester";
     auto participant = Participant::create(config);
-    Arrivals arrivals;
-    std::atomic<Reader<NmpcSolution>*> listened{nullptr};
+    bench_dds::AnswerClock clock;
+    std::atomic<Reader<NmpcSolution>*> listened{nullptr};  // null until the reader is made
     ReaderOptions options;
-    if (listener) options.on_data_available = [&] { arrivals.on_data_available(listened.load()); };
+    if (listener) {
+      options.on_data_available = [&] {
+        NmpcSolution reply;
+        for (Reader<NmpcSolution>* reader = listened.load(); reader != nullptr && reader->take(reply);) clock.taken(reply.seq);
+      };
+    }
     auto solutions = participant->reader<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply, {}, options);
     auto requests = participant->writer<NmpcRequest>(topics::kNmpcRequest, QosProfile::kRequestReply);
     if (!requests->wait_for_readers(1, std::chrono::seconds(15)) ||
@@ -155,41 +126,31 @@ void BM_RequestReply(benchmark::State& state) {
     // Writes the next request; the time it was sent.
     const auto send = [&] {
       ++request.seq;
-      arrivals.expect(request.seq);
+      clock.expect(request.seq);
       const auto sent = Clock::now();
       requests->write(request);
       return sent;
     };
     // The time the reply to the last request came, none after `timeout`.
     const auto answered = [&](std::chrono::nanoseconds timeout) -> std::optional<Clock::time_point> {
-      if (listener) return arrivals.wait(timeout);
+      if (listener) return clock.wait(timeout);
       NmpcSolution reply;
       while (solutions->take_within(reply, timeout)) {
         if (reply.seq == request.seq) return Clock::now();
       }
       return std::nullopt;
     };
-    // Volatile request/reply: a request written before the far end has matched this writer is lost
-    // to it (across vendors the two sides match at different times), so the first is written again
-    // until it is answered, as the governor does.
-    bool warmed = false;
-    for (int attempt = 0; attempt < 150 && !warmed; ++attempt) {
-      send();
-      warmed = answered(std::chrono::milliseconds(100)).has_value();
-    }
-    if (!warmed) {
+    // Volatile request/reply: across vendors the two sides match at different times, so the first
+    // request is written again until it is answered, as the governor does.
+    if (!bench_dds::warm_up(send, answered)) {
       state.SkipWithError("the echo process did not answer within 15 s");
       listened = nullptr;
       return;
     }
     std::vector<double> round_trips_us;
-    const auto period = rate_hz > 0 ? std::chrono::nanoseconds(1000000000 / rate_hz) : std::chrono::nanoseconds(0);
-    auto next = Clock::now();
+    bench_dds::Pacer pacer(rate_hz);
     for (auto _ : state) {
-      if (rate_hz > 0) {
-        next += period;
-        std::this_thread::sleep_until(next);
-      }
+      pacer.wait();
       const auto sent = send();
       const auto arrived = answered(std::chrono::seconds(2));
       if (!arrived) {

@@ -10,6 +10,7 @@
 // Bounded: pong stops after MAX_SECONDS, ping after COUNT round trips.
 //   fastdds_pingpong pong DOMAIN [MAX_SECONDS [DELIVERY]]
 //   fastdds_pingpong ping DOMAIN RATE_HZ COUNT [DELIVERY]    (RATE_HZ 0: back to back)
+#include "bench/dds/round_trip.h"
 #include "common/dds/fastdds/participant_qos.h"
 #include "common/dds/fastdds/qos_mapping.h"
 #include "common/dds/messages.h"
@@ -26,52 +27,29 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <mutex>
-#include <optional>
 #include <cstdio>
-#include <cstdlib>
-#include <string>
+#include <optional>
 #include <thread>
 #include <vector>
 
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
-using Clock = std::chrono::steady_clock;
+using fg::bench_dds::Clock;
+using fg::bench_dds::Command;
+using fg::bench_dds::Delivery;
 using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
-enum class Delivery { kWaitset, kListener };
+constexpr const char* kTool = "fastdds_pingpong";
+constexpr const char* kAbout =
+    "fg/nmpc/request -> fg/nmpc/solution through Fast DDS's DDS API alone (the vendor's own\n"
+    "round trip for fgnmpc's messages and QoS); ping prints the p50 and p90 of COUNT round trips.\n"
+    "waitset (the default): each side waits as the API's Reader::wait does; listener: each side\n"
+    "takes on the delivering thread, and pong answers from there, as the services do.\n";
 
-int usage(const char* why) {
-  std::fprintf(stderr,
-               "fastdds_pingpong: %s\nusage: fastdds_pingpong pong DOMAIN [MAX_SECONDS [waitset|listener]]\n"
-               "       fastdds_pingpong ping DOMAIN RATE_HZ COUNT [waitset|listener]\n",
-               why);
-  return 2;
-}
-
-// Exit code 1: the run could not start (the arguments were fine).
-int unavailable() {
-  std::fprintf(stderr, "%s: could not create the DDS entities\n", "fastdds_pingpong");
-  return 1;
-}
-
-bool whole(const char* text, long low, long high, long* value) {
-  char* end = nullptr;
-  *value = std::strtol(text, &end, 10);
-  return *text != '\0' && *end == '\0' && *value >= low && *value <= high;
-}
-
-bool delivery_named(const std::string& name, Delivery* delivery) {
-  if (name == "waitset") *delivery = Delivery::kWaitset;
-  else if (name == "listener") *delivery = Delivery::kListener;
-  else return false;
-  return true;
-}
+eprosima::fastrtps::Duration_t milliseconds(int ms) { return eprosima::fastrtps::Duration_t(0, ms * 1000000U); }
 
 void answer_to(const fg::msg::NmpcRequest& request, fg::msg::NmpcSolution* answer) {
   answer->vehicle_id(request.vehicle_id());
@@ -105,139 +83,103 @@ class Answerer : public fdds::DataReaderListener {
   fg::msg::NmpcSolution answer_;
 };
 
-// ping's listener: the time the answer awaited was taken, on the thread that delivered it.
+// ping's listener: every answer's seq to the clock, on the thread that delivered it.
 class Arrivals : public fdds::DataReaderListener {
  public:
-  void expect(std::int64_t seq) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    awaited_ = seq;
-    arrived_.reset();
-  }
-  std::optional<Clock::time_point> wait(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait_for(lock, timeout, [this] { return arrived_.has_value(); });
-    return arrived_;
-  }
+  explicit Arrivals(fg::bench_dds::AnswerClock* clock) : clock_(clock) {}
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
     while (reader->take_next_sample(&answer_, &info) == ReturnCode::RETCODE_OK) {
-      const auto now = Clock::now();
-      if (!info.valid_data) continue;
-      const std::lock_guard<std::mutex> lock(mutex_);
-      if (answer_.seq() != awaited_) continue;
-      arrived_ = now;
-      changed_.notify_one();
+      if (info.valid_data) clock_->taken(answer_.seq());
     }
   }
 
  private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::int64_t awaited_ = -1;
-  std::optional<Clock::time_point> arrived_;
+  fg::bench_dds::AnswerClock* clock_;
   fg::msg::NmpcSolution answer_;
 };
 
-struct Endpoints {
-  fdds::DomainParticipant* participant = nullptr;
-  fdds::DataReader* reader = nullptr;
-  fdds::DataWriter* writer = nullptr;
-  bool ok() const { return participant != nullptr && reader != nullptr && writer != nullptr; }
-};
-
-// The backend's participant and request/reply endpoints, made with Fast DDS's calls alone.
-Endpoints open(long domain, bool ping, fdds::DataReaderListener* listener) {
-  Endpoints e;
-  fg::dds::ParticipantConfig config;
-  config.domain_id = static_cast<int>(domain);
-  config.name = ping ? "fastdds_ping" : "fastdds_pong";
-  e.participant = fdds::DomainParticipantFactory::get_instance()->create_participant(
-      static_cast<fdds::DomainId_t>(domain), fg::dds::fastdds::participant_qos(config));
-  if (e.participant == nullptr) return e;
-  fdds::TypeSupport request_type(new fg::msg::NmpcRequestPubSubType());
-  fdds::TypeSupport solution_type(new fg::msg::NmpcSolutionPubSubType());
-  request_type.register_type(e.participant);
-  solution_type.register_type(e.participant);
-  fdds::Topic* requests = e.participant->create_topic(fg::dds::topics::kNmpcRequest, request_type.get_type_name(),
-                                                      fdds::TOPIC_QOS_DEFAULT);
-  fdds::Topic* solutions = e.participant->create_topic(fg::dds::topics::kNmpcSolution, solution_type.get_type_name(),
-                                                       fdds::TOPIC_QOS_DEFAULT);
-  if (requests == nullptr || solutions == nullptr) return e;
-  const fg::dds::QosPolicy policy = fg::dds::resolve_qos(fg::dds::QosProfile::kRequestReply, {});
-  e.writer = e.participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)
+// The backend's participant and request/reply endpoints, made with Fast DDS's calls alone;
+// `listener` (may be null) on the reader. Deleted with what it contains when it goes.
+class Endpoints {
+ public:
+  Endpoints(long domain, bool ping, fdds::DataReaderListener* listener) {
+    fg::dds::ParticipantConfig config;
+    config.domain_id = static_cast<int>(domain);
+    config.name = ping ? "fastdds_ping" : "fastdds_pong";
+    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+        static_cast<fdds::DomainId_t>(domain), fg::dds::fastdds::participant_qos(config));
+    if (participant_ == nullptr) return;
+    fdds::TypeSupport request_type(new fg::msg::NmpcRequestPubSubType());
+    fdds::TypeSupport solution_type(new fg::msg::NmpcSolutionPubSubType());
+    request_type.register_type(participant_);
+    solution_type.register_type(participant_);
+    fdds::Topic* requests =
+        participant_->create_topic(fg::dds::topics::kNmpcRequest, request_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* solutions = participant_->create_topic(fg::dds::topics::kNmpcSolution, solution_type.get_type_name(),
+                                                        fdds::TOPIC_QOS_DEFAULT);
+    if (requests == nullptr || solutions == nullptr) return;
+    const fg::dds::QosPolicy policy = fg::dds::resolve_qos(fg::dds::QosProfile::kRequestReply, {});
+    writer = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)
                  ->create_datawriter(ping ? requests : solutions, fg::dds::fastdds::writer_qos(policy));
-  e.reader = e.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)
+    reader = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)
                  ->create_datareader(ping ? solutions : requests, fg::dds::fastdds::reader_qos(policy), listener,
                                      listener ? fdds::StatusMask::data_available() : fdds::StatusMask::none());
-  return e;
+  }
+  ~Endpoints() {
+    if (participant_ == nullptr) return;
+    if (reader != nullptr) reader->set_listener(nullptr);
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  Endpoints(const Endpoints&) = delete;
+  Endpoints& operator=(const Endpoints&) = delete;
+
+  bool ok() const { return reader != nullptr && writer != nullptr; }
+  fdds::DataReader* reader = nullptr;
+  fdds::DataWriter* writer = nullptr;
+
+ private:
+  fdds::DomainParticipant* participant_ = nullptr;
+};
+
+// Exit code 1: the run could not start (the arguments were fine).
+int unavailable() {
+  std::fprintf(stderr, "%s: could not create the DDS entities\n", kTool);
+  return 1;
 }
 
-void close(const Endpoints& e) {
-  if (e.participant == nullptr) return;
-  e.participant->delete_contained_entities();
-  fdds::DomainParticipantFactory::get_instance()->delete_participant(e.participant);
-}
-
-int pong(long domain, long max_seconds, Delivery delivery) {
-  const auto until = Clock::now() + std::chrono::seconds(max_seconds);
-  if (delivery == Delivery::kListener) {
-    Answerer answerer;
-    const Endpoints e = open(domain, false, &answerer);
-    if (!e.ok()) {
-      close(e);
-      return unavailable();
-    }
-    answerer.answer_with(e.writer);
-    while (Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    e.reader->set_listener(nullptr);
-    close(e);
-    return 0;
-  }
-  const Endpoints e = open(domain, false, nullptr);
-  if (!e.ok()) {
-    close(e);
-    return unavailable();
-  }
+int pong(const Command& command) {
+  const auto until = Clock::now() + std::chrono::seconds(command.max_seconds);
+  Answerer answerer;
+  const bool listened = command.delivery == Delivery::kListener;
+  const Endpoints e(command.domain, false, listened ? &answerer : nullptr);
+  if (!e.ok()) return unavailable();
+  answerer.answer_with(e.writer);
   fg::msg::NmpcRequest request;
   fg::msg::NmpcSolution answer;
   fdds::SampleInfo info;
   while (Clock::now() < until) {
-    e.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000));
+    if (listened) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
+    e.reader->wait_for_unread_message(milliseconds(50));
     while (e.reader->take_next_sample(&request, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data) continue;
       answer_to(request, &answer);
       e.writer->write(&answer);
     }
   }
-  close(e);
   return 0;
 }
 
-// The time the answer to `seq` came; none after `timeout` without it.
-std::optional<Clock::time_point> answered(const Endpoints& e, Arrivals* arrivals, std::int64_t seq,
-                                          std::chrono::milliseconds timeout) {
-  if (arrivals != nullptr) return arrivals->wait(timeout);
-  fg::msg::NmpcSolution answer;
-  fdds::SampleInfo info;
-  const auto until = Clock::now() + timeout;
-  while (Clock::now() < until) {
-    if (e.reader->take_next_sample(&answer, &info) == ReturnCode::RETCODE_OK) {
-      if (info.valid_data && answer.seq() == seq) return Clock::now();
-      continue;
-    }
-    e.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000));
-  }
-  return std::nullopt;
-}
-
-int ping(long domain, long rate_hz, long count, Delivery delivery) {
-  Arrivals arrivals;
-  Arrivals* listened = delivery == Delivery::kListener ? &arrivals : nullptr;
-  const Endpoints e = open(domain, true, listened);
-  if (!e.ok()) {
-    close(e);
-    return unavailable();
-  }
+int ping(const Command& command) {
+  fg::bench_dds::AnswerClock clock;
+  Arrivals arrivals(&clock);
+  const bool listened = command.delivery == Delivery::kListener;
+  const Endpoints e(command.domain, true, listened ? &arrivals : nullptr);
+  if (!e.ok()) return unavailable();
   // The sizes of dds_roundtrip_bench's request: N = 5, 6 states, 2 inputs.
   fg::msg::NmpcRequest request;
   request.vehicle_id("bench");
@@ -250,80 +192,28 @@ int ping(long domain, long rate_hz, long count, Delivery delivery) {
   request.deadline_s(0.05);
   const auto send = [&] {
     request.seq(request.seq() + 1);
-    arrivals.expect(request.seq());
+    clock.expect(request.seq());
     const auto sent = Clock::now();
     e.writer->write(&request);
     return sent;
   };
-  // Written again until answered: a volatile sample before the match completes is lost.
-  bool warmed = false;
-  for (int attempt = 0; attempt < 150 && !warmed; ++attempt) {
-    send();
-    warmed = answered(e, listened, request.seq(), std::chrono::milliseconds(100)).has_value();
-  }
-  int code = 0;
-  std::vector<double> round_trips_us;
-  const auto period = rate_hz > 0 ? std::chrono::nanoseconds(1000000000L / rate_hz) : std::chrono::nanoseconds(0);
-  auto next = Clock::now();
-  for (long i = 0; warmed && i < count; ++i) {
-    if (rate_hz > 0) {
-      next += period;
-      std::this_thread::sleep_until(next);
+  const auto answered = [&](std::chrono::nanoseconds timeout) -> std::optional<Clock::time_point> {
+    if (listened) return clock.wait(timeout);
+    fg::msg::NmpcSolution answer;
+    fdds::SampleInfo info;
+    const auto until = Clock::now() + timeout;
+    while (Clock::now() < until) {
+      if (e.reader->take_next_sample(&answer, &info) != ReturnCode::RETCODE_OK) {
+        e.reader->wait_for_unread_message(milliseconds(100));
+        continue;
+      }
+      if (info.valid_data && answer.seq() == request.seq()) return Clock::now();
     }
-    const auto sent = send();
-    const auto arrived = answered(e, listened, request.seq(), std::chrono::seconds(2));
-    if (!arrived) {
-      std::fprintf(stderr, "fastdds_pingpong: no answer to %lld within 2 s\n", static_cast<long long>(request.seq()));
-      code = 1;
-      break;
-    }
-    round_trips_us.push_back(std::chrono::duration<double, std::micro>(*arrived - sent).count());
-  }
-  if (!warmed) {
-    std::fprintf(stderr, "fastdds_pingpong: no answer within 15 s\n");
-    code = 1;
-  }
-  e.reader->set_listener(nullptr);
-  close(e);
-  if (code != 0) return code;
-  std::sort(round_trips_us.begin(), round_trips_us.end());
-  std::printf("p50_us=%.3f p90_us=%.3f n=%zu\n", round_trips_us[round_trips_us.size() / 2],
-              round_trips_us[round_trips_us.size() * 9 / 10], round_trips_us.size());
-  return 0;
+    return std::nullopt;
+  };
+  return fg::bench_dds::measure_round_trips(kTool, command.rate_hz, command.count, send, answered);
 }
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "--help") {
-    std::printf("usage: fastdds_pingpong pong DOMAIN [MAX_SECONDS [waitset|listener]]\n"
-                "       fastdds_pingpong ping DOMAIN RATE_HZ COUNT [waitset|listener]\n"
-                "fg/nmpc/request -> fg/nmpc/solution through Fast DDS's DDS API alone (the vendor's own\n"
-                "round trip for fgnmpc's messages and QoS); ping prints the p50 and p90 of COUNT round trips.\n"
-                "waitset (the default): each side waits as the API's Reader::wait does; listener: each side\n"
-                "takes on the delivering thread, and pong answers from there, as the services do.\n");
-    return 0;
-  }
-  if (argc < 3) return usage("too few arguments");
-  const std::string role = argv[1];
-  long domain = 0, a = 0, b = 0;
-  Delivery delivery = Delivery::kWaitset;
-  if (!whole(argv[2], 0, 232, &domain)) return usage("DOMAIN must be 0..232");
-  try {
-    if (role == "pong") {
-      if (argc > 5 || (argc >= 4 && !whole(argv[3], 1, 3600, &a))) return usage("MAX_SECONDS must be 1..3600");
-      if (argc == 5 && !delivery_named(argv[4], &delivery)) return usage("DELIVERY must be waitset or listener");
-      return pong(domain, argc >= 4 ? a : 300, delivery);
-    }
-    if (role == "ping") {
-      if (argc < 5 || argc > 6 || !whole(argv[3], 0, 100000, &a) || !whole(argv[4], 1, 1000000, &b))
-        return usage("ping needs RATE_HZ (0..100000) and COUNT (1..1000000)");
-      if (argc == 6 && !delivery_named(argv[5], &delivery)) return usage("DELIVERY must be waitset or listener");
-      return ping(domain, a, b, delivery);
-    }
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "fastdds_pingpong: %s\n", error.what());
-    return 1;
-  }
-  return usage("the role must be ping or pong");
-}
+int main(int argc, char** argv) { return fg::bench_dds::run_tool(kTool, kAbout, argc, argv, &ping, &pong); }
