@@ -21,5 +21,8 @@
     <Peer address="mission"/>
    </Peers>
   </Discovery>
+  <!-- A reader that NACKed missing samples NACKs again after 100 ms, not Cyclone's 1 s: late joiners
+       across vendors (Fast DDS) get a latched topic's history in ~20 ms instead of ~1 s. -->
+  <Internal><AutoReschedNackDelay>100ms</AutoReschedNackDelay></Internal>
  </Domain>
 </CycloneDDS>

@@ -6,6 +6,7 @@
 // machine's host took meanwhile. Every trial runs in its own private network namespace (netns_run.sh), on a
 // domain of 180..232; the table goes to stdout and to $FG_FAULT_TABLE (default
 // <build>/tests/faults/fault_table.md), from where tests/faults/update_docs.sh copies it into docs/FAULTS.md.
+// Each randomised trial draws the DDS vendor of fgctl and of every service (FG_FAULT_VENDORS).
 #include "common/record/topic_record.h"
 #include "idl/run_summary.pb.h"
 #include "tests/support/fgctl_process.h"
@@ -57,6 +58,7 @@ struct Trial {
   std::string scenario_path;
   std::string flags;          // faults and the rest
   std::vector<std::string> kinds;
+  std::vector<std::string> vendors;  // fgctl's own, then plant_sim, perception, governor, nmpc (empty: the default)
   unsigned seed = 0;
 };
 
@@ -245,6 +247,30 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
 
 // One random trial: one or two faults, each at a random time while the mission flies, cleared
 // before the final target's phase ends.
+// FG_FAULT_VENDORS: "mixed" (the default: each process's vendor drawn on its own, so that the suite
+// flies both vendors and systems that mix them), "cyclonedds" or "fastdds" (every process).
+std::string vendor_choice() {
+  const char* s = std::getenv("FG_FAULT_VENDORS");
+  const std::string choice = s ? s : "mixed";
+  if (choice != "mixed" && choice != "cyclonedds" && choice != "fastdds")
+    throw std::invalid_argument("FG_FAULT_VENDORS must be mixed, cyclonedds or fastdds, not '" + choice + "'");
+  return choice;
+}
+
+// The DDS vendor of fgctl (its recorder and mission) and of each service, drawn after the faults, so
+// that a seed's faults are the ones it drew before vendors were drawn.
+void draw_vendors(std::mt19937* random, Trial* t) {
+  static const char* const kVendors[] = {"cyclonedds", "fastdds"};
+  static const char* const kFlags[] = {"--dds-vendor", "--plant-vendor", "--perception-vendor", "--governor-vendor",
+                                       "--nmpc-vendor"};
+  const std::string choice = vendor_choice();
+  for (const char* flag : kFlags) {
+    const std::string vendor = choice == "mixed" ? kVendors[std::uniform_int_distribution<int>(0, 1)(*random)] : choice;
+    t->vendors.push_back(vendor);
+    t->flags += std::string(" ") + flag + " " + vendor;
+  }
+}
+
 Trial random_trial(int id, const std::string& mode, unsigned seed) {
   std::mt19937 random(seed);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(random); };
@@ -333,6 +359,7 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
     }
     t.flags += spec;
   }
+  draw_vendors(&random, &t);
   return t;
 }
 
@@ -430,6 +457,7 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   // the command gap are timings on a shared 2-core machine: counted and reported, never asserted
   // (a 150 ms stall of the governor process before any fault was seen once).
   std::map<std::string, int> kinds;
+  std::map<std::string, int> vendor_processes, systems;  // processes on each vendor; trials all on one, or mixed
   std::vector<std::string> failures;  // reported after the table, so that the end of a long log names them
   long violations = 0, without_command_lockstep = 0, without_command_realtime = 0, fallback = 0, degraded = 0,
        reached = 0, failed_runs = 0, gaps_over = 0, gaps_over_beyond_stalls = 0;
@@ -437,6 +465,11 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   std::string gap_trial;  // the faults of the trial with the largest gap
   for (std::size_t i = 0; i < trials.size(); ++i) {
     for (const auto& k : trials[i].kinds) ++kinds[k];
+    for (const auto& v : trials[i].vendors) ++vendor_processes[v];
+    const auto& v = trials[i].vendors;
+    if (!v.empty()) ++(std::all_of(v.begin(), v.end(), [&](const std::string& x) { return x == v.front(); })
+                           ? systems["all " + v.front()]
+                           : systems["mixed"]);
     const Outcome& o = outcomes[i];
     const bool realtime_trial = trials[i].mode == "realtime";
     failed_runs += !o.completed;
@@ -467,6 +500,12 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   table << "| suite seed | " << seed << " |\n";
   table << "| trials (lockstep + real time) | " << trials.size() << " (" << lockstep << " + " << realtime << ") |\n";
   for (const auto& [kind, n] : kinds) table << "| faults: " << kind << " | " << n << " |\n";
+  table << "| DDS vendors (fgctl and the four services, each drawn per trial; FG_FAULT_VENDORS=" << vendor_choice()
+        << ") | processes:";
+  for (const auto& [vendor, n] : vendor_processes) table << " " << vendor << " " << n;
+  table << "; trials:";
+  for (const auto& [system, n] : systems) table << " " << system << " " << n;
+  table << " |\n";
   table << "| runs that did not complete | " << failed_runs << " |\n";
   table << "| constraint violations | " << violations << " |\n";
   table << "| steps without a command, lockstep | " << without_command_lockstep << " |\n";

@@ -11,12 +11,17 @@
 
 namespace fg::dds::cyclone {
 
+// AutoReschedNackDelay: how soon a reader that NACKed missing samples NACKs again when the writer did
+// not answer. Cyclone's default (1 s) made every late joiner across vendors (a Fast DDS governor
+// joining Cyclone perception's latched map, and the other way) wait about 1 s for the history
+// (tests/integration/dds/delivery_test.cc); 100 ms brings it to the ~20 ms of one vendor alone.
 const char* const kLoopbackConfig =
     "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\">"
     "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
     "<AllowMulticast>false</AllowMulticast></General>"
     "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
-    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
+    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+    "<Internal><AutoReschedNackDelay>100ms</AutoReschedNackDelay></Internal></Domain></CycloneDDS>";
 
 namespace {
 
