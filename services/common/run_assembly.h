@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <map>
+#include <vector>
 #include <string>
 
 namespace fg::services {
@@ -40,7 +41,10 @@ class RunAssembler {
     std::int64_t receive_ns = 0;
   };
   std::map<std::int64_t, dds::PlantState> states_;
-  std::map<std::int64_t, Stamped> state_times_;
+  std::map<std::int64_t, Stamped> state_times_;  // the first of a repeated state
+  // Every publication's source time of each state (a plant waiting for a command publishes its state
+  // again): a command answers the latest one written before it.
+  std::map<std::int64_t, std::vector<std::int64_t>> state_sources_;
   std::map<std::int64_t, dds::ControlCommand> commands_;
   std::map<std::int64_t, Stamped> command_times_;
   std::map<std::int64_t, dds::GovernorStatus> statuses_;

@@ -221,10 +221,11 @@ class GovernorLoop {
         stashed_ = {};
         if (map_version_ && !schedule_.empty() && nmpc_waited) {
           ready_ = true;
-          if (waiting_) {  // the latest state that came before the start
+          if (waiting_) {  // the latest state that came before the start; its step begins now (the
+                           // wait for the inputs is the start's, not the step's)
             const dds::PlantState first = *waiting_;
             waiting_.reset();
-            on_state(first, waiting_received_, solvers);
+            on_state(first, Clock::now(), solvers);
           }
           return;
         }

@@ -29,6 +29,8 @@ using Clock = std::chrono::steady_clock;
 
 // After the readers matched, before state 0.
 constexpr std::chrono::milliseconds kStartSettle(300);
+// How often a plant waiting for the command of its state publishes that state again.
+constexpr std::chrono::milliseconds kAskAgain(250);
 // After the last state, before the participant is deleted.
 constexpr std::chrono::milliseconds kFinalLinger(500);
 
@@ -133,7 +135,7 @@ class LockstepLoop {
       for (;;) {
         const auto now = Clock::now();
         if (now >= give_up) break;
-        if (changed_.wait_until(lock, std::min(give_up, now + std::chrono::milliseconds(250)),
+        if (changed_.wait_until(lock, std::min(give_up, now + kAskAgain),
                                 [&] { return k_ != waiting_for || failed_; }) ||
             stop_requested())
           break;
@@ -185,7 +187,7 @@ int plant_main(int argc, char** argv) {
   options.push_back({"steps", "K", "last step k (default: the scenario's duration / Ts)", ""});
   options.push_back({"command-timeout-ms", "MS",
                      "no command for this long: the failsafe (default 2000 lockstep, 200 real time)", ""});
-  options.push_back({"start-timeout-ms", "MS", "lockstep: wait this long for the first command", "60000"});
+  options.push_back({"start-timeout-ms", "MS", "wait this long for the first command (both modes)", "60000"});
   options.push_back({"failsafe", "NAME", "hover (the PSC (29) hover where the failsafe began) | hold (the last command)", "hover"});
   options.push_back({"process-noise", "STD", "noise on the velocities per step (default off)", "0"});
   options.push_back({"mass-scale", "S", "plant mass / model mass (default 1: no mismatch)", "1"});
@@ -299,12 +301,27 @@ int plant_main(int argc, char** argv) {
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts));
     auto tick = Clock::now();
     auto last_command_at = tick;
+    // The flight begins when the loop is closed, as in lockstep: state 0 is published again every
+    // kAskAgain until its command comes, for at most the start timeout, and the clock starts then.
+    // Without it a governor still waiting for its inputs (seen: a latched map that reached a Fast DDS
+    // governor from Cyclone perception 1 s late) left the first 13 steps to the failsafe.
+    const auto first_command = [&](Model::Input* u) {
+      for (const auto give_up = Clock::now() + o.start_timeout; !stop_requested();) {
+        const auto now = Clock::now();
+        if (now >= give_up) return false;
+        if (command_for(0, std::min(give_up, now + kAskAgain), u)) return true;
+        publish(0);
+      }
+      return false;
+    };
     for (int k = 0; k <= o.steps && !stop_requested(); ++k) {
       publish(k);
       if (k == o.steps) break;
-      tick += period;
       Model::Input u;
-      if (command_for(k, tick, &u)) {
+      const bool first_commanded = k == 0 && first_command(&u);
+      if (k == 0) tick = Clock::now();
+      tick += period;
+      if (k == 0 ? first_commanded : command_for(k, tick, &u)) {
         held = u;
         last_command_at = Clock::now();
         failsafe_law.off(k);
