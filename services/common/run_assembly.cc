@@ -15,7 +15,7 @@ void RunAssembler::add(const record::Sample& sample) {
       dds::PlantState m;
       record::from_proto(sample.plant_state(), &m);
       if (states_.emplace(m.seq, m).second) state_times_[m.seq] = stamp;
-      state_sources_[m.seq].push_back(stamp.source_ns);
+      else repeated_states_.insert(m.seq);
       break;
     }
     case record::Sample::kControlCommand: {
@@ -98,9 +98,8 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
     // plant wrote again before its command came (it asks again every 250 ms: at the start of a real-
     // time run while the governor still waits for its inputs, or after a lockstep timeout) waited
     // for the governor, not on the loop: its step is left out.
-    const auto sources = state_sources_.find(step.k);
     if (state != state_times_.end() && command != command_times_.end() && state->second.source_ns > 0 &&
-        command->second.source_ns > 0 && sources != state_sources_.end() && sources->second.size() == 1)
+        command->second.source_ns > 0 && !repeated_states_.count(step.k))
       latency.push_back(1e-6 * static_cast<double>(command->second.source_ns - state->second.source_ns));
     const auto next_state = state_times_.find(step.k + 1);
     if (mode == "lockstep" && state != state_times_.end() && next_state != state_times_.end() &&

@@ -12,7 +12,7 @@
 
 #include <cstdint>
 #include <map>
-#include <vector>
+#include <set>
 #include <string>
 
 namespace fg::services {
@@ -42,9 +42,7 @@ class RunAssembler {
   };
   std::map<std::int64_t, dds::PlantState> states_;
   std::map<std::int64_t, Stamped> state_times_;  // the first of a repeated state
-  // Every publication's source time of each state (a plant waiting for a command publishes its state
-  // again): a command answers the latest one written before it.
-  std::map<std::int64_t, std::vector<std::int64_t>> state_sources_;
+  std::set<std::int64_t> repeated_states_;        // written again: the plant asked again for their command
   std::map<std::int64_t, dds::ControlCommand> commands_;
   std::map<std::int64_t, Stamped> command_times_;
   std::map<std::int64_t, dds::GovernorStatus> statuses_;

@@ -318,10 +318,15 @@ int plant_main(int argc, char** argv) {
       publish(k);
       if (k == o.steps) break;
       Model::Input u;
-      const bool first_commanded = k == 0 && first_command(&u);
-      if (k == 0) tick = Clock::now();
-      tick += period;
-      if (k == 0 ? first_commanded : command_for(k, tick, &u)) {
+      bool commanded = false;
+      if (k == 0) {
+        commanded = first_command(&u);
+        tick = Clock::now() + period;
+      } else {
+        tick += period;
+        commanded = command_for(k, tick, &u);
+      }
+      if (commanded) {
         held = u;
         last_command_at = Clock::now();
         failsafe_law.off(k);

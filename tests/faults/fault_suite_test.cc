@@ -245,8 +245,6 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   return o;
 }
 
-// One random trial: one or two faults, each at a random time while the mission flies, cleared
-// before the final target's phase ends.
 // FG_FAULT_VENDORS: "mixed" (the default: each process's vendor drawn on its own, so that the suite
 // flies both vendors and systems that mix them), "cyclonedds" or "fastdds" (every process).
 std::string vendor_choice() {
@@ -271,6 +269,8 @@ void draw_vendors(std::mt19937* random, Trial* t) {
   }
 }
 
+// One random trial: one or two faults, each at a random time while the mission flies, cleared
+// before the final target's phase ends; then the vendors.
 Trial random_trial(int id, const std::string& mode, unsigned seed) {
   std::mt19937 random(seed);
   auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(random); };
@@ -465,11 +465,10 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   std::string gap_trial;  // the faults of the trial with the largest gap
   for (std::size_t i = 0; i < trials.size(); ++i) {
     for (const auto& k : trials[i].kinds) ++kinds[k];
-    for (const auto& v : trials[i].vendors) ++vendor_processes[v];
     const auto& v = trials[i].vendors;
-    if (!v.empty()) ++(std::all_of(v.begin(), v.end(), [&](const std::string& x) { return x == v.front(); })
-                           ? systems["all " + v.front()]
-                           : systems["mixed"]);
+    for (const auto& vendor : v) ++vendor_processes[vendor];
+    const bool one_vendor = std::all_of(v.begin(), v.end(), [&](const std::string& x) { return x == v.front(); });
+    if (!v.empty()) ++systems[one_vendor ? "all " + v.front() : "mixed"];
     const Outcome& o = outcomes[i];
     const bool realtime_trial = trials[i].mode == "realtime";
     failed_runs += !o.completed;
