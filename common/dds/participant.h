@@ -88,6 +88,7 @@ class WriterBackend {
   virtual void write(const void* message) = 0;  // a message of the writer's TypeId
   virtual WriterStatus status() const = 0;
   virtual bool wait_for_readers(int count, std::chrono::nanoseconds timeout) = 0;
+  virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
 };
 class ReaderBackend {
  public:
@@ -108,6 +109,10 @@ class Writer {
   void write(const T& message) { backend_->write(&message); }
   WriterStatus status() const { return backend_->status(); }
   bool wait_for_readers(int count, std::chrono::nanoseconds timeout) { return backend_->wait_for_readers(count, timeout); }
+  // Until every matched reliable reader has acknowledged every sample written (true), or timeout
+  // (false). Before a writer goes away: what a reader that fell behind has not got yet is still in
+  // the writer's history, and goes with it.
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) { return backend_->wait_for_acknowledgments(timeout); }
 
  private:
   std::unique_ptr<detail::WriterBackend> backend_;

@@ -1,13 +1,15 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Fast DDS in the containers of deploy/docker-compose.yml: UDPv4 only (no shared memory between
      containers), discovery by unicast to the other containers by service name (Docker's DNS), no
-     multicast needed (avoid_builtin_multicast; the bridge network is internal either way). -->
+     multicast needed (avoid_builtin_multicast; the bridge network is internal either way). Sockets
+     receive into 1 MiB, as Cyclone's do, so that a briefly descheduled reader loses nothing. -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
  <profiles>
   <transport_descriptors>
    <transport_descriptor>
     <transport_id>udp_compose</transport_id>
     <type>UDPv4</type>
+    <receiveBufferSize>1048576</receiveBufferSize>
     <maxInitialPeersRange>32</maxInitialPeersRange>
    </transport_descriptor>
   </transport_descriptors>

@@ -131,6 +131,10 @@ class CycloneWriter final : public detail::WriterBackend {
     return poll_until([&] { return status().matched_readers >= count; }, timeout);
   }
 
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return dds_wait_for_acks(writer_, static_cast<dds_duration_t>(timeout.count())) == DDS_RETCODE_OK;
+  }
+
  private:
   std::string topic_name_;
   dds_entity_t writer_ = 0;

@@ -86,6 +86,10 @@ bool WriterEntity::wait_for_readers(int count, std::chrono::nanoseconds timeout)
   return poll_until([&] { return status().matched_readers >= count; }, timeout);
 }
 
+bool WriterEntity::wait_for_acknowledgments(std::chrono::nanoseconds timeout) {
+  return writer_->wait_for_acknowledgments(to_duration(timeout)) == ReturnCode::RETCODE_OK;
+}
+
 void ReaderEntity::LivelinessListener::on_liveliness_changed(fdds::DataReader* /*reader*/,
                                                              const fdds::LivelinessChangedStatus& status) {
   alive = status.alive_count;

@@ -33,6 +33,7 @@ class WriterEntity : public detail::WriterBackend {
 
   WriterStatus status() const override;
   bool wait_for_readers(int count, std::chrono::nanoseconds timeout) override;
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override;
 
  protected:
   // Writes one generated sample; throws DdsError when Fast DDS refuses it.

@@ -24,6 +24,12 @@ constexpr const char* kLoopback = "127.0.0.1";
 // Cyclone's loopback configuration uses (MaxAutoParticipantIndex 30); Fast DDS's default (4)
 // would leave a fifth and sixth Fast DDS process on one domain unaware of each other.
 constexpr std::uint32_t kInitialPeersRange = 32;
+// Each UDP socket's receive buffer: 1 MiB, what Cyclone asks for by default (Fast DDS's 0 leaves the
+// system's 208 KiB). A reader whose process is descheduled for a moment (the recorder under load)
+// then finds its samples in the socket, not dropped there: a lockstep loop writes thousands of
+// samples a second, more than the writers keep for retransmission. The kernel caps it at
+// net.core.rmem_max.
+constexpr std::uint32_t kSocketReceiveBuffer = 1u << 20;
 
 rtps::Locator_t loopback_locator() {
   rtps::Locator_t locator;
@@ -41,6 +47,7 @@ fdds::DomainParticipantQos loopback_qos() {
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back(kLoopback);
   udp->maxInitialPeersRange = kInitialPeersRange;
+  udp->receiveBufferSize = kSocketReceiveBuffer;
   qos.transport().user_transports.push_back(udp);
   qos.transport().use_builtin_transports = false;
 

@@ -1,7 +1,8 @@
 // Delivery guarantees across all four vendor pairs: a late joiner gets the latched obstacle map
 // within 2 s; a 1,000-obstacle map crosses intact; killing a writer process (kill -9) raises
 // deadline-missed within twice the deadline and liveliness-lost within twice the lease; requests
-// answered on the delivery thread (ReaderOptions::on_data_available) arrive.
+// answered on the delivery thread (ReaderOptions::on_data_available) arrive; a writer's
+// wait_for_acknowledgments returns once its reader has every sample.
 #include "tests/integration/dds/dds_test_support.h"
 #include "tests/unit/dds/samples.h"
 
@@ -15,6 +16,7 @@
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
+#include <vector>
 
 namespace fg::dds::testing {
 namespace {
@@ -64,6 +66,38 @@ TEST_P(DdsDelivery, ThousandObstacleMapCrossesIntact) {
   ASSERT_EQ(got.obstacles.size(), 1000u);
   EXPECT_TRUE(describe(got) == describe(map)) << "the 1,000-obstacle map changed on the way";
   EXPECT_EQ(reader->status().rejected, 0u);
+}
+
+// wait_for_acknowledgments: 300 states written back to back (the plant's writer history, a reader
+// that keeps them all) are all in the reader's hands once it returns true, as the plant relies on
+// before it goes (services/plant_sim).
+TEST_P(DdsDelivery, AcknowledgedMeansEverySampleArrived) {
+  const int domain_id = domains::kAcknowledged + GetParam();
+  constexpr int kStates = 300;
+  auto publisher = participant(pair().writer, domain_id, "acknowledged-publisher");
+  auto subscriber = participant(pair().reader, domain_id, "acknowledged-subscriber");
+  QosOptions keep_all_of_them;
+  keep_all_of_them.history_depth = 1024;
+  auto reader = subscriber->reader<PlantState>(topics::kPlantState, QosProfile::kState, keep_all_of_them);
+  auto writer = publisher->writer<PlantState>(topics::kPlantState, QosProfile::kState, keep_all_of_them);
+  ASSERT_TRUE(writer->wait_for_readers(1, kMatchTimeout));
+  ASSERT_TRUE(reader->wait_for_writers(1, kMatchTimeout));
+  PlantState state = sample<PlantState>();
+  for (int k = 0; k < kStates; ++k) {
+    state.seq = k;
+    writer->write(state);
+  }
+  ASSERT_TRUE(writer->wait_for_acknowledgments(kSampleTimeout)) << "not acknowledged within 10 s";
+  std::vector<bool> seen(kStates, false);
+  int distinct = 0;
+  PlantState got;
+  while (reader->take(got)) {
+    ASSERT_GE(got.seq, 0);
+    ASSERT_LT(got.seq, kStates);
+    distinct += !seen[static_cast<std::size_t>(got.seq)];
+    seen[static_cast<std::size_t>(got.seq)] = true;
+  }
+  EXPECT_EQ(distinct, kStates) << "acknowledged, yet not every state had arrived";
 }
 
 // The probe process, killed with SIGKILL at the latest when the test ends.

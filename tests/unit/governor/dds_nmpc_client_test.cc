@@ -61,6 +61,7 @@ class RequestWriter final : public dds::detail::WriterBackend {
   }
   dds::WriterStatus status() const override { return {}; }
   bool wait_for_readers(int, std::chrono::nanoseconds) override { return true; }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds) override { return true; }
 
  private:
   FakeSolver* solver_;
