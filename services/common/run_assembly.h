@@ -24,6 +24,8 @@ class RunAssembler {
 
   // The last k such that states 0..k are all present (−1 if none).
   std::int64_t contiguous_steps() const;
+  // The last state recorded (−1 if none); beyond contiguous_steps() when the record has a hole.
+  std::int64_t last_state() const { return states_.empty() ? -1 : states_.rbegin()->first; }
   bool has_command(std::int64_t k) const { return commands_.count(k) > 0; }
   bool has_status(std::int64_t k) const { return statuses_.count(k) > 0; }
   std::uint64_t samples() const { return samples_; }

@@ -133,6 +133,12 @@ std::vector<cli::OptionSpec> standard_options() {
 
 dds::QosOptions writer_options() {
   dds::QosOptions o;
+  o.history_depth = 1024;
+  return o;
+}
+
+dds::QosOptions trajectory_writer_options() {
+  dds::QosOptions o;
   o.history_depth = 32;
   return o;
 }

@@ -41,10 +41,14 @@ struct ServiceContext {
   std::string vehicle_id;
 };
 
-// The QoS options of every service writer: the profile's, with a writer history deep enough that a
-// slower reader (the recorder) does not lose samples written in quick succession; each service's
-// own readers keep the profile's depth (the latest sample).
+// The QoS options of a service writer: the profile's, with a writer history deep enough that a
+// slower reliable reader (the recorder) gets again what it missed; each service's own readers keep
+// the profile's depth (the latest sample). The per-step topics (state, command, status, safety; at
+// most a few hundred bytes a sample) keep 1024 samples: a third of a second of a lockstep loop at its fastest
+// (about 3000 steps/s here), twenty seconds at Ts = 50 ms. The trajectories (NMPC request and
+// solution, up to 38 kB at N = 200) keep 32.
 dds::QosOptions writer_options();
+dds::QosOptions trajectory_writer_options();
 
 // Parses the standard options' values: loads the scenario, creates the participant. Throws
 // cli::UsageError (bad flag value), config::ScenarioError (bad scenario), dds::DdsError.

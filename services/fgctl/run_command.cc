@@ -395,6 +395,9 @@ int run_command(int argc, char** argv, int first) {
   if (stopped_because != "completed") {
     std::cerr << "fgctl run: incomplete run (" << stopped_because << "): " << run.contiguous_steps() << " of " << steps
               << " steps; outputs cover what was recorded\n";
+    if (run.last_state() > run.contiguous_steps() + 1)
+      std::cerr << "fgctl run: the record lacks plant state " << run.contiguous_steps() + 1 << " but holds later ones, up to "
+                << run.last_state() << ": the recorder fell further behind the loop than its writers keep samples for\n";
     return services::stop_requested() ? 130 : cli::kFailure;
   }
   return summary.safety().violations() == 0 ? cli::kOk : cli::kSafetyViolated;

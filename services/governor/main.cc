@@ -378,7 +378,7 @@ int governor_main(int argc, char** argv) {
   auto targets = p.reader<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, target_qos, {c.vehicle_id});
   auto solutions = p.reader<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, {},
                                                dds::ReaderOptions(c.vehicle_id, [&loop] { loop.on_solutions(); }));
-  auto requests = p.writer<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, writer_options());
+  auto requests = p.writer<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, trajectory_writer_options());
   auto commands = p.writer<dds::ControlCommand>(dds::topics::kControlCommand, dds::QosProfile::kCommand, writer_options());
   auto status_writer = p.writer<dds::GovernorStatus>(dds::topics::kGovernorStatus, dds::QosProfile::kStatus, writer_options());
 

@@ -94,7 +94,7 @@ class NmpcService {
       : c_(c), faults_(faults), map_(c.scenario.vehicle.collision_radius), pool_(c.scenario, map_),
         faults_stack_(faults.enabled() ? std::make_unique<ControlStack>(c.scenario, 1) : nullptr) {
     auto& p = *c.participant;
-    solutions_ = p.writer<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, writer_options());
+    solutions_ = p.writer<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, trajectory_writer_options());
     // A delivery before `ready_` (during a reader's creation) leaves its samples for the drain below.
     maps_ = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {},
                                        {c.vehicle_id, [this] { guarded([this] { take_maps(); }); }});

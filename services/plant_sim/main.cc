@@ -31,8 +31,9 @@ using Clock = std::chrono::steady_clock;
 constexpr std::chrono::milliseconds kStartSettle(300);
 // How often a plant waiting for the command of its state publishes that state again.
 constexpr std::chrono::milliseconds kAskAgain(250);
-// After the last state, before the participant is deleted.
-constexpr std::chrono::milliseconds kFinalLinger(500);
+// After the last state, at most, before the participant is deleted: until every reader has
+// acknowledged every state (or SIGTERM, as fgctl sends once it has recorded the whole run).
+constexpr std::chrono::seconds kFinalAckWait(5);
 
 enum class Mode { kLockstep, kRealtime };
 enum class Failsafe { kHover, kHold };
@@ -340,10 +341,15 @@ int plant_main(int argc, char** argv) {
       step_plant(held);
     }
   }
-  // Linger before the participant goes: a reliable sample written just before its writer is
-  // deleted may never reach a slower reader (seen: a recorder without the last state, Fast DDS).
-  for (auto until = Clock::now() + kFinalLinger; Clock::now() < until && !stop_requested();)
-    std::this_thread::sleep_for(20ms);
+  // What a slower reader has not acknowledged goes with the writer's history (seen: a recorder
+  // descheduled for 0.2 s behind a lockstep loop of 3000 steps/s, and runs that ended without
+  // their last state): the plant waits for every reader before it goes.
+  bool acknowledged = false;
+  for (const auto until = Clock::now() + kFinalAckWait; !acknowledged && Clock::now() < until && !stop_requested();)
+    acknowledged = states->wait_for_acknowledgments(50ms);
+  if (!acknowledged && !stop_requested())
+    FG_LOG_WARN("not every reader of %s acknowledged every state within %lld s", dds::topics::kPlantState,
+                static_cast<long long>(kFinalAckWait.count()));
   FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "
               "rejected at the boundary",
               o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),

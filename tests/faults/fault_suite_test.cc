@@ -26,8 +26,11 @@
 #include <pthread.h>
 #include <optional>
 #include <random>
+#include <set>
+#include <signal.h>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
 #include <thread>
 #include <time.h>
 #include <unistd.h>
@@ -679,5 +682,78 @@ TEST(FaultSuite, RedundantNmpcKilledCostsNoFallbackStep) {
   EXPECT_NE(log.find("duplicate"), std::string::npos) << log;
   if (!HasFailure()) std::filesystem::remove_all(root);
 }
+
+// The recorder (fgctl itself) frozen for 2 s once its record has begun, while the lockstep loop flies
+// on without it (here its 360 steps take a tenth of a second to a second). Found by CI (suite seed
+// 2440905424, trials 12, 13 and 17, fgctl on Fast DDS): a recorder descheduled for a moment behind
+// a loop of ~3000 steps/s missed plant states that had left the plant's 32-sample writer history,
+// so the run ended incomplete. The writers now keep 1024 samples, Fast DDS's sockets receive into
+// 1 MiB as Cyclone's do, and the plant waits for every reader's acknowledgment before it goes.
+class RecorderFrozen : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RecorderFrozen, BehindALockstepLoopLosesNoStep) {
+  const std::string vendor = GetParam();
+  const std::string root = output_root(std::string("recorder_frozen_") + vendor);
+  const std::string dir = root + "/run";
+  std::filesystem::create_directories(root);
+  const int domain = kFirstDomain + (vendor == "fastdds" ? 5 : 4);
+  const std::string command = std::string("exec ") + FG_NETNS_RUN + " " + FG_FGCTL +
+                              " run --quiet --no-figures --mode lockstep --dds-vendor " + vendor +
+                              " --domain " + std::to_string(domain) + " --scenario " +
+                              scenario("tests/faults/fault_fig3") + " --out " + dir + " --timeout-s 120 > " + root +
+                              "/fgctl.out 2>&1";
+  // netns_run.sh, unshare and sh each exec the next: the child's pid is fgctl's.
+  const pid_t fgctl = fork();
+  ASSERT_GE(fgctl, 0);
+  if (fgctl == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  bool exited = false;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  const auto record_bytes = [&] {
+    std::error_code error;  // none yet: 0, not file_size's (uintmax_t)-1
+    const auto bytes = std::filesystem::file_size(dir + "/record.fgrec", error);
+    return error ? 0 : bytes;
+  };
+  while (!exited && std::chrono::steady_clock::now() < give_up && record_bytes() < 20000) {
+    exited = waitpid(fgctl, &status, WNOHANG) == fgctl;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  timespec frozen{}, thawed{};
+  if (!exited) {
+    kill(fgctl, SIGSTOP);
+    clock_gettime(CLOCK_REALTIME, &frozen);
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    clock_gettime(CLOCK_REALTIME, &thawed);
+    kill(fgctl, SIGCONT);
+    waitpid(fgctl, &status, 0);
+  }
+  const std::string output = read_file(root + "/fgctl.out");
+  ASSERT_FALSE(exited) << "fgctl ended before its record began:\n" << output;
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << output;
+
+  // Every state recorded, and the loop went on while the recorder was frozen.
+  const auto ns = [](const timespec& t) { return static_cast<long long>(t.tv_sec) * 1'000'000'000LL + t.tv_nsec; };
+  std::set<long> states;
+  long written_while_frozen = 0;
+  fg::record::RecordReader reader(dir + "/record.fgrec");
+  fg::record::Sample sample;
+  while (reader.next(&sample)) {
+    if (!sample.has_plant_state()) continue;
+    states.insert(sample.plant_state().seq());
+    written_while_frozen += sample.source_time_ns() > ns(frozen) && sample.source_time_ns() < ns(thawed);
+  }
+  EXPECT_EQ(states.size(), 361u) << "states 0..360 of the run's 18 s";
+  EXPECT_GT(written_while_frozen, 100) << "fewer recorded states were written while the recorder was frozen";
+  fg::record::RunSummary summary;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary).ok()) << output;
+  EXPECT_EQ(summary.steps(), static_cast<long>(states.size()));
+  if (!HasFailure()) std::filesystem::remove_all(root);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, RecorderFrozen, ::testing::Values("cyclonedds", "fastdds"));
 
 }  // namespace
