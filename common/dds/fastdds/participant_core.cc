@@ -3,6 +3,8 @@
 #include "common/dds/fastdds/participant_qos.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 namespace fg::dds::fastdds {
 namespace {
@@ -25,6 +27,15 @@ bool is_portable_topic_name(const std::string& name) {
 
 ParticipantCore::ParticipantCore(const ParticipantConfig& config) {
   const fdds::DomainParticipantQos qos = participant_qos(config);
+  // Fast DDS 2.9 delivers between participants of one process by calling the reader on the
+  // writer's thread. Two participants' event threads that announce their writers' liveliness at
+  // once then each hold their own participant's PDP mutex and wait for the other's (seen: a test
+  // hung in about one run of 15, both threads in WLPListener::onNewCacheChangeAdded; the ABBA of
+  // eProsima/Fast-DDS#1950). Delivery through the loopback socket, as between processes, has no
+  // such lock chain. Set before every participant, after any profiles file, which cannot turn it on again.
+  eprosima::fastrtps::LibrarySettingsAttributes library;
+  library.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+  eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(library);
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<fdds::DomainId_t>(config.domain_id), qos, &discovery_, fdds::StatusMask::none());
   if (participant_ == nullptr) {
