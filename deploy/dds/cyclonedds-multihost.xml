@@ -21,10 +21,7 @@
    </Peers>
   </Discovery>
   <!-- A reader that NACKed missing samples NACKs again after 100 ms, not Cyclone's 1 s: late joiners
-       across vendors (Fast DDS) get a latched topic's history in ~20 ms instead of ~1 s. A writer's
-       unacknowledged history for a reader that fell behind (1024 samples of ~100 B) does not block
-       its writes: WhcHighInit 500 kB, not Cyclone's 30 kB that grows only under traffic. -->
-  <Internal><AutoReschedNackDelay>100ms</AutoReschedNackDelay>
-   <Watermarks><WhcHighInit>500 kB</WhcHighInit></Watermarks></Internal>
+       across vendors (Fast DDS) get a latched topic's history in ~20 ms instead of ~1 s. -->
+  <Internal><AutoReschedNackDelay>100ms</AutoReschedNackDelay></Internal>
  </Domain>
 </CycloneDDS>

@@ -15,18 +15,13 @@ namespace fg::dds::cyclone {
 // not answer. Cyclone's default (1 s) made every late joiner across vendors (a Fast DDS governor
 // joining Cyclone perception's latched map, and the other way) wait about 1 s for the history
 // (tests/integration/dds/delivery_test.cc); 100 ms brings it to the ~20 ms of one vendor alone.
-// WhcHighInit: the unacknowledged bytes at which a reliable writer's write blocks (then fails after
-// max_blocking_time), from the start; Cyclone's default begins at 30 kB and grows only under
-// traffic. A service writer keeps 1024 samples of ~100 B for a reader that fell behind (~120 kB;
-// services/common/runtime.h), which must not stop the plant's loop: 500 kB, Cyclone's own ceiling.
 const char* const kLoopbackConfig =
     "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\">"
     "<General><Interfaces><NetworkInterface address=\"127.0.0.1\"/></Interfaces>"
     "<AllowMulticast>false</AllowMulticast></General>"
     "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
     "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-    "<Internal><AutoReschedNackDelay>100ms</AutoReschedNackDelay>"
-    "<Watermarks><WhcHighInit>500 kB</WhcHighInit></Watermarks></Internal></Domain></CycloneDDS>";
+    "<Internal><AutoReschedNackDelay>100ms</AutoReschedNackDelay></Internal></Domain></CycloneDDS>";
 
 namespace {
 

@@ -3,8 +3,10 @@
 //   --topics command (default): fg/control/command with the command profile and the given deadline
 //     and lease, so a test can kill it and watch the reader notice;
 //   --topics all: one sample of every topic type on its fg/ topic (state profile), for tests that
-//     look at the wire.
-//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all] [--period-ms 20]
+//     look at the wire;
+//   --topics map-reader: writes nothing; a reliable reader of fg/perception/obstacles (state
+//     profile) that a test can freeze (SIGSTOP) to stall a writer.
+//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
 #include "common/dds/participant.h"
 #include "tests/unit/dds/samples.h"
@@ -21,7 +23,7 @@ namespace {
 
 int usage(const char* problem) {
   std::fprintf(stderr,
-               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all] "
+               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader] "
                "[--period-ms 20] [--deadline-ms 100] [--lease-ms 500] [--seconds 30]\n",
                problem);
   return 2;
@@ -77,7 +79,8 @@ int main(int argc, char** argv) {
     args[argv[i]] = argv[i + 1];
   }
   if (args["--domain"].empty()) return usage("--domain is required");
-  if (args["--topics"] != "command" && args["--topics"] != "all") return usage("--topics must be command or all");
+  if (args["--topics"] != "command" && args["--topics"] != "all" && args["--topics"] != "map-reader")
+    return usage("--topics must be command, all or map-reader");
   try {
     fg::dds::ParticipantConfig config;
     config.vendor = fg::dds::resolve_vendor(args["--vendor"]);
@@ -90,6 +93,19 @@ int main(int argc, char** argv) {
     options.liveliness_lease = std::chrono::milliseconds(std::stoi(args["--lease-ms"]));
 
     auto participant = fg::dds::Participant::create(config);
+    if (args["--topics"] == "map-reader") {
+      auto reader = participant->reader<fg::dds::ObstacleMap>(fg::dds::topics::kObstacles, fg::dds::QosProfile::kState);
+      std::printf("dds_probe: reading %s on domain %d with %s\n", fg::dds::topics::kObstacles, config.domain_id,
+                  fg::dds::vendor_name(config.vendor));
+      std::fflush(stdout);
+      fg::dds::ObstacleMap map;
+      while (std::chrono::steady_clock::now() < stop_at) {
+        while (reader->take(map)) {
+        }
+        std::this_thread::sleep_for(period);
+      }
+      return 0;
+    }
     if (args["--topics"] == "all") {
       EveryTopicWriter writers(*participant);
       std::printf("dds_probe: writing every topic on domain %d with %s\n", config.domain_id,

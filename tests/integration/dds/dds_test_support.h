@@ -26,6 +26,7 @@ inline constexpr int kRoundTrip = 10;       // 4 pairs x 8 types: 10..41
 inline constexpr int kDataAvailable = 42;   // 4 pairs: 42..45
 inline constexpr int kLateJoiner = 50;      // 4 pairs
 inline constexpr int kAcknowledged = 54;    // 4 pairs
+inline constexpr int kFrozenReader = 64;    // 4 pairs
 inline constexpr int kLargeMap = 60;        // 4 pairs
 inline constexpr int kKilledWriter = 70;    // 4 pairs
 inline constexpr int kMalformed = 80;       // 2 reader vendors x kinds of malformation: 80..99

@@ -2,7 +2,8 @@
 // within 2 s; a 1,000-obstacle map crosses intact; killing a writer process (kill -9) raises
 // deadline-missed within twice the deadline and liveliness-lost within twice the lease; requests
 // answered on the delivery thread (ReaderOptions::on_data_available) arrive; a writer's
-// wait_for_acknowledgments returns once its reader has every sample.
+// wait_for_acknowledgments returns once its reader has every sample; a frozen reader never stops
+// its writer.
 #include "tests/integration/dds/dds_test_support.h"
 #include "tests/unit/dds/samples.h"
 
@@ -103,16 +104,16 @@ TEST_P(DdsDelivery, AcknowledgedMeansEverySampleArrived) {
 // The probe process, killed with SIGKILL at the latest when the test ends.
 class Probe {
  public:
-  Probe(Vendor vendor, int domain_id) {
+  Probe(Vendor vendor, int domain_id, const char* topics = "command") {
     const std::string domain = std::to_string(domain_id);
     const std::string period = std::to_string(kProbePeriod.count());
     const std::string deadline = std::to_string(kCommandDeadline.count());
     const std::string lease = std::to_string(kLivelinessLease.count());
     pid_ = fork();
     if (pid_ == 0) {
-      execl(FG_DDS_PROBE, FG_DDS_PROBE, "--vendor", vendor_name(vendor), "--domain", domain.c_str(), "--period-ms",
-            period.c_str(), "--deadline-ms", deadline.c_str(), "--lease-ms", lease.c_str(), "--seconds", "30",
-            static_cast<char*>(nullptr));
+      execl(FG_DDS_PROBE, FG_DDS_PROBE, "--vendor", vendor_name(vendor), "--domain", domain.c_str(), "--topics", topics,
+            "--period-ms", period.c_str(), "--deadline-ms", deadline.c_str(), "--lease-ms", lease.c_str(), "--seconds",
+            "30", static_cast<char*>(nullptr));
       _exit(127);
     }
   }
@@ -121,6 +122,9 @@ class Probe {
   Probe& operator=(const Probe&) = delete;
 
   bool started() const { return pid_ > 0; }
+  void signal(int signal_number) const {
+    if (pid_ > 0) ::kill(pid_, signal_number);
+  }
   void kill_now() {
     if (pid_ <= 0) return;
     ::kill(pid_, SIGKILL);
@@ -170,6 +174,34 @@ TEST_P(DdsDelivery, KilledWriterRaisesDeadlineMissedAndLivelinessLost) {
   EXPECT_LE(*deadline_missed_after, 2 * kCommandDeadline);
   EXPECT_LE(*liveliness_lost_after, 2 * kLivelinessLease);
   EXPECT_EQ(reader->status().alive_writers, 0);
+}
+
+// A reader frozen (SIGSTOP, in its own process) while a keep-last writer of 32 goes on writing
+// 100 kB maps: 2 MB it never acknowledges, above Cyclone's high-water mark of unacknowledged data
+// (500 kB; a reliable write that blocks past max_blocking_time would fail and stop the service).
+// Every write goes through, on both vendors, frozen and thawed: a stalled observer (a recorder, a
+// `fgctl topic echo` under Ctrl-Z) never stops the loop's writers.
+TEST_P(DdsDelivery, FrozenReaderNeverStopsTheWriter) {
+  const int domain_id = domains::kFrozenReader + GetParam();
+  auto publisher = participant(pair().writer, domain_id, "frozen-reader-publisher");
+  QosOptions history;
+  history.history_depth = 32;
+  auto writer = publisher->writer<ObstacleMap>(topics::kObstacles, QosProfile::kState, history);
+  Probe reader(pair().reader, domain_id, "map-reader");
+  ASSERT_TRUE(reader.started());
+  ASSERT_TRUE(writer->wait_for_readers(1, kMatchTimeout)) << "the probe's reader never matched";
+  std::this_thread::sleep_for(milliseconds(300));  // the reader's side of the match
+  ObstacleMap map = large_obstacle_map(1000);
+  reader.signal(SIGSTOP);
+  for (int i = 0; i < 20; ++i) {
+    map.version = static_cast<std::uint64_t>(i + 1);
+    ASSERT_NO_THROW(writer->write(map)) << "write " << i << " behind the frozen reader";
+  }
+  EXPECT_EQ(writer->status().written, 20u);
+  EXPECT_EQ(writer->status().matched_readers, 1) << "the frozen reader is still matched";
+  reader.signal(SIGCONT);
+  for (int i = 0; i < 5; ++i) ASSERT_NO_THROW(writer->write(map)) << "write " << i << " after the reader thawed";
+  EXPECT_EQ(writer->status().written, 25u);
 }
 
 // ReaderOptions::on_data_available: a request answered on the thread that delivers it (take and
