@@ -44,9 +44,9 @@ struct ServiceContext {
 // The QoS options of a service writer: the profile's, with a writer history deep enough that a
 // slower reliable reader (the recorder) gets again what it missed; each service's own readers keep
 // the profile's depth (the latest sample). The per-step topics (state, command, status, safety; at
-// most a few hundred bytes a sample) keep 1024 samples: a third of a second of a lockstep loop at its fastest
-// (about 3000 steps/s here), twenty seconds at Ts = 50 ms. The trajectories (NMPC request and
-// solution, up to 38 kB at N = 200) keep 32.
+// most a few hundred bytes a sample) keep 1024 samples: a third of a second of a lockstep loop at
+// its fastest (about 3000 steps/s here), twenty seconds at Ts = 50 ms. The trajectories (NMPC
+// request and solution, up to 38 kB at N = 200) keep 32.
 dds::QosOptions writer_options();
 dds::QosOptions trajectory_writer_options();
 

@@ -45,6 +45,7 @@ constexpr int kLockstepDeadlineMs = 300;  // given to the NMPC per step in locks
 constexpr int kRealTimeDeadlineMs = 15;   // fgctl run's real-time default, 0.3 Ts
 
 using fg::testing::read_file;
+using fg::testing::record_bytes;
 
 // The last `lines` lines of `text`.
 std::string tail(const std::string& text, int lines) {
@@ -712,12 +713,7 @@ TEST_P(RecorderFrozen, BehindALockstepLoopLosesNoStep) {
   int status = 0;
   bool exited = false;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  const auto record_bytes = [&] {
-    std::error_code error;  // none yet: 0, not file_size's (uintmax_t)-1
-    const auto bytes = std::filesystem::file_size(dir + "/record.fgrec", error);
-    return error ? 0 : bytes;
-  };
-  while (!exited && std::chrono::steady_clock::now() < give_up && record_bytes() < 20000) {
+  while (!exited && std::chrono::steady_clock::now() < give_up && record_bytes(dir) < 20000) {
     exited = waitpid(fgctl, &status, WNOHANG) == fgctl;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }

@@ -1,12 +1,14 @@
 #pragma once
 // What the tests that start the real fgctl share: run it and collect its output and exit code,
-// read a file whole, read summary.json back.
+// read a file whole, how far a run's record has grown, read summary.json back.
 #include "idl/run_summary.pb.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -37,6 +39,13 @@ inline std::string read_file(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The bytes of a run's record so far: 0 while there is none (not file_size's (uintmax_t)-1).
+inline std::uintmax_t record_bytes(const std::string& dir) {
+  std::error_code error;
+  const std::uintmax_t bytes = std::filesystem::file_size(dir + "/record.fgrec", error);
+  return error ? 0 : bytes;
 }
 
 inline record::RunSummary read_summary(const std::string& dir) {

@@ -282,8 +282,7 @@ TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
 // Until the run in `dir` is flying (states recorded), at most 30 s.
 void wait_until_flying(const std::string& dir) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < until &&
-         (!std::filesystem::exists(dir + "/record.fgrec") || std::filesystem::file_size(dir + "/record.fgrec") < 20000))
+  while (std::chrono::steady_clock::now() < until && fg::testing::record_bytes(dir) < 20000)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
 }
 
