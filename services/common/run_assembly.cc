@@ -16,6 +16,7 @@ void RunAssembler::add(const record::Sample& sample) {
       record::from_proto(sample.plant_state(), &m);
       if (states_.emplace(m.seq, m).second) state_times_[m.seq] = stamp;
       else repeated_states_.insert(m.seq);
+      while (states_.count(contiguous_ + 1)) ++contiguous_;
       break;
     }
     case record::Sample::kControlCommand: {
@@ -32,12 +33,6 @@ void RunAssembler::add(const record::Sample& sample) {
     }
     default: break;
   }
-}
-
-std::int64_t RunAssembler::contiguous_steps() const {
-  std::int64_t k = -1;
-  while (states_.count(k + 1)) ++k;
-  return k;
 }
 
 control::SimulationResult<Model> RunAssembler::result(const config::LoadedScenario& scenario) const {

@@ -23,7 +23,7 @@ class RunAssembler {
   void add(const record::Sample& sample);
 
   // The last k such that states 0..k are all present (−1 if none).
-  std::int64_t contiguous_steps() const;
+  std::int64_t contiguous_steps() const { return contiguous_; }
   // The last state recorded (−1 if none); beyond contiguous_steps() when the record has a hole.
   std::int64_t last_state() const { return states_.empty() ? -1 : states_.rbegin()->first; }
   bool has_command(std::int64_t k) const { return commands_.count(k) > 0; }
@@ -49,6 +49,7 @@ class RunAssembler {
   std::map<std::int64_t, Stamped> command_times_;
   std::map<std::int64_t, dds::GovernorStatus> statuses_;
   std::uint64_t samples_ = 0;
+  std::int64_t contiguous_ = -1;  // contiguous_steps(), advanced as states come (fgctl run asks after every wake)
 };
 
 }  // namespace fg::services

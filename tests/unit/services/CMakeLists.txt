@@ -1,0 +1,1 @@
+fg_unit_test(run_assembly_test SOURCES run_assembly_test.cc LIBS fg_service_common)
