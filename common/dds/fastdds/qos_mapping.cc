@@ -11,6 +11,13 @@ namespace fdds = eprosima::fastdds::dds;
 // Fast DDS-specific: a reliable writer's heartbeat period. The default (3 s) let a Cyclone late
 // joiner wait ≈ 3 s for TRANSIENT_LOCAL history; 100 ms brings it to ≈ 1 s (DDS-NOTES.md).
 constexpr std::chrono::milliseconds kHeartbeatPeriod{100};
+// Fast DDS-specific: how long a reliable writer ignores a NACK of a sample it has just sent. At the
+// default (0) every sample restarts a timer per reliable reader, which wakes the participant's
+// event thread each time: four times a lockstep step in the governor alone (perf, sched_waking).
+// A running timer is not restarted, so at 10 ms it wakes that thread at most 100 times a second. A
+// NACK that comes within 10 ms of a sample's sending is ignored for it: a lost sample may wait one
+// heartbeat (100 ms) longer for its repair.
+constexpr std::chrono::milliseconds kNackSuppression{10};
 // Fast DDS-specific: how often an AUTOMATIC writer asserts its liveliness, as a fraction of its
 // lease. Fast DDS's default announcement period is infinite, Cyclone's writers assert on their own.
 constexpr int kLivelinessAssertionsPerLease = 4;
@@ -74,6 +81,7 @@ fdds::DataWriterQos writer_qos(const QosPolicy& policy) {
     qos.liveliness().announcement_period = eprosima::fastrtps::c_TimeInfinite;
   }
   qos.reliable_writer_qos().times.heartbeatPeriod = to_duration(kHeartbeatPeriod);
+  qos.reliable_writer_qos().times.nackSupressionDuration = to_duration(kNackSuppression);
   return qos;
 }
 
