@@ -45,6 +45,13 @@ struct QosOptions {
   std::optional<std::chrono::nanoseconds> deadline;          // overrides the profile's
   std::optional<std::chrono::nanoseconds> liveliness_lease;  // overrides the profile's
   std::optional<int> history_depth;                          // keep last N
+  // A reader that requests neither a deadline nor a liveliness lease (both infinite, which every
+  // writer's offer satisfies), for readers that never look at those statuses (fgctl's recorder, the
+  // nmpc's requests): Fast DDS restarts a reader's deadline and liveliness timers on every sample
+  // it takes in, which wakes its event thread each time. It then reports no deadline missed;
+  // Cyclone still reports liveliness by the writer's offered lease (as the DDS spec has it), Fast
+  // DDS none. Readers only.
+  bool unwatched = false;
 };
 
 struct ParticipantConfig {
@@ -211,6 +218,7 @@ class Participant {
 
   template <class T>
   std::unique_ptr<Writer<T>> writer(const std::string& topic, QosProfile profile, const QosOptions& options = {}) {
+    if (options.unwatched) throw DdsError("QoS option unwatched is for readers only, not the writer of " + topic);
     return std::make_unique<Writer<T>>(make_writer(TypeTraits<T>::id, topic, profile, options));
   }
   template <class T>

@@ -48,6 +48,12 @@ QosPolicy resolve_qos(QosProfile profile, const QosOptions& options) {
   QosPolicy policy = profile_defaults(profile);
   if (options.deadline) policy.deadline = options.deadline;
   if (options.liveliness_lease) policy.liveliness_lease = options.liveliness_lease;
+  if (options.unwatched) {
+    if (options.deadline || options.liveliness_lease)
+      throw DdsError("QoS option unwatched requests no deadline and no liveliness lease; do not set them too");
+    policy.deadline.reset();
+    policy.liveliness_lease.reset();
+  }
   if (options.history_depth) {
     if (*options.history_depth < 1) {
       throw DdsError("QoS option history_depth must be at least 1, got " + std::to_string(*options.history_depth));

@@ -30,8 +30,8 @@ struct QosPolicy {
 };
 
 // Profile defaults: deadline of kCommand 75 ms (1.5 Ts at Ts = 50 ms), liveliness lease of
-// kRequestReply 500 ms; QosOptions override deadline, lease and depth. Throws DdsError on a
-// non-positive override.
+// kRequestReply 500 ms; QosOptions override deadline, lease and depth, or drop deadline and lease
+// (unwatched). Throws DdsError on a non-positive override, or unwatched with either set.
 QosPolicy resolve_qos(QosProfile profile, const QosOptions& options);
 
 }  // namespace fg::dds

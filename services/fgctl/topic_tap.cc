@@ -28,6 +28,7 @@ struct TopicTap::Readers {
                    const std::string& vehicle) {
     dds::QosOptions options;
     options.history_depth = depth;
+    options.unwatched = true;  // a recorder reports no deadline or liveliness, and wakes no timer a sample
     tap.topic = topic;
     tap.reader = p.reader<T>(topic, profile, options, {vehicle});
   }

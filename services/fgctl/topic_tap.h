@@ -1,7 +1,7 @@
 #pragma once
-// A reader on every fg/ topic, each with the QoS its writers use and a deep history, that hands every
-// sample it takes on as a record::Sample (the record file's entry): the recorder of `fgctl run` and
-// `fgctl record`.
+// A reader on every fg/ topic, each with the QoS its writers use, a deep history and no watch on
+// deadlines or liveliness (unwatched), that hands every sample it takes on as a record::Sample (the
+// record file's entry): the recorder of `fgctl run` and `fgctl record`.
 #include "common/dds/participant.h"
 #include "common/record/topic_record.h"
 

@@ -267,8 +267,11 @@ int plant_main(int argc, char** argv) {
                                          }},
                      failsafe_law, o.steps, o.start_timeout, o.command_timeout, hover);
   // Lockstep: taken and applied on the delivering thread (after lockstep, so destroyed before it).
+  // Unwatched: the plant's own command timeout, not the DDS deadline, starts the failsafe.
+  dds::QosOptions unwatched;
+  unwatched.unwatched = true;
   auto commands = p.reader<dds::ControlCommand>(
-      dds::topics::kControlCommand, dds::QosProfile::kCommand, {},
+      dds::topics::kControlCommand, dds::QosProfile::kCommand, unwatched,
       lockstep ? dds::ReaderOptions(c.vehicle_id, [&lockstep] { lockstep->on_commands(); }) : dds::ReaderOptions(c.vehicle_id));
   // Real time: the command answering step k, if one arrives by `until`; older ones are dropped.
   auto command_for = [&](int k, Clock::time_point until, Model::Input* u) {

@@ -24,6 +24,7 @@ inline constexpr std::chrono::seconds kSampleTimeout(10);
 namespace domains {
 inline constexpr int kRoundTrip = 10;       // 4 pairs x 8 types: 10..41
 inline constexpr int kDataAvailable = 42;   // 4 pairs: 42..45
+inline constexpr int kUnwatched = 46;       // 4 pairs: 46..49
 inline constexpr int kLateJoiner = 50;      // 4 pairs
 inline constexpr int kAcknowledged = 54;    // 4 pairs
 inline constexpr int kFrozenReader = 64;    // 4 pairs

@@ -1,9 +1,9 @@
 // Delivery guarantees across all four vendor pairs: a late joiner gets the latched obstacle map
 // within 2 s; a 1,000-obstacle map crosses intact; killing a writer process (kill -9) raises
-// deadline-missed within twice the deadline and liveliness-lost within twice the lease; requests
-// answered on the delivery thread (ReaderOptions::on_data_available) arrive; a writer's
-// wait_for_acknowledgments returns once its reader has every sample; a frozen reader never stops
-// its writer.
+// deadline-missed within twice the deadline and liveliness-lost within twice the lease, and no
+// deadline missed on an unwatched reader; requests answered on the delivery thread
+// (ReaderOptions::on_data_available) arrive; a writer's wait_for_acknowledgments returns once its
+// reader has every sample; a frozen reader never stops its writer.
 #include "tests/integration/dds/dds_test_support.h"
 #include "tests/unit/dds/samples.h"
 
@@ -174,6 +174,29 @@ TEST_P(DdsDelivery, KilledWriterRaisesDeadlineMissedAndLivelinessLost) {
   EXPECT_LE(*deadline_missed_after, 2 * kCommandDeadline);
   EXPECT_LE(*liveliness_lost_after, 2 * kLivelinessLease);
   EXPECT_EQ(reader->status().alive_writers, 0);
+}
+
+// An unwatched reader (QosOptions::unwatched, as fgctl's recorder opens them) matches a writer
+// that offers a deadline and a liveliness lease, takes its samples, and raises no deadline missed
+// when that writer is killed (liveliness is left alone: Cyclone reports it by the writer's offered
+// lease, as the DDS spec has it, whatever the reader requests); a writer cannot be unwatched.
+TEST_P(DdsDelivery, UnwatchedReaderTakesFromAWatchedWriterAndMissesNoDeadline) {
+  const int domain_id = domains::kUnwatched + GetParam();
+  auto subscriber = participant(pair().reader, domain_id, "unwatched-subscriber");
+  QosOptions unwatched;
+  unwatched.unwatched = true;
+  EXPECT_THROW(subscriber->writer<ControlCommand>(topics::kControlCommand, QosProfile::kCommand, unwatched), DdsError);
+  auto reader = subscriber->reader<ControlCommand>(topics::kControlCommand, QosProfile::kCommand, unwatched);
+
+  Probe probe(pair().writer, domain_id);
+  ASSERT_TRUE(probe.started());
+  ControlCommand command;
+  for (int received = 0; received < 5; ++received) {
+    ASSERT_TRUE(reader->take_within(command, kMatchTimeout)) << "the probe's commands never arrived";
+  }
+  probe.kill_now();
+  std::this_thread::sleep_for(4 * kCommandDeadline);
+  EXPECT_EQ(reader->status().deadline_missed, 0u) << "an unwatched reader watched the deadline";
 }
 
 // A reader frozen (SIGSTOP, in its own process) while a keep-last writer of 32 goes on writing

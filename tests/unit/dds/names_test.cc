@@ -62,6 +62,17 @@ TEST(DdsQos, ProfilesAndOverrides) {
   EXPECT_THROW(resolve_qos(QosProfile::kState, options), DdsError);
 }
 
+TEST(DdsQos, AnUnwatchedReaderRequestsNeitherDeadlineNorLease) {
+  QosOptions unwatched;
+  unwatched.unwatched = true;
+  const QosPolicy command = resolve_qos(QosProfile::kCommand, unwatched);
+  EXPECT_FALSE(command.deadline.has_value());
+  EXPECT_EQ(command.reliability, Reliability::kReliable);
+  EXPECT_FALSE(resolve_qos(QosProfile::kRequestReply, unwatched).liveliness_lease.has_value());
+  unwatched.deadline = std::chrono::milliseconds(20);
+  EXPECT_THROW(resolve_qos(QosProfile::kCommand, unwatched), DdsError);
+}
+
 TEST(DdsParticipant, DomainOutOfRange) {
   ParticipantConfig config;
   config.domain_id = 233;
