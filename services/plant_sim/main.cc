@@ -87,8 +87,10 @@ class FailsafeLaw {
 // delivers the command (ReaderOptions::on_data_available): no hand-over to a thread of the
 // service's own, one wake-up fewer per cycle. The main thread (run) asks again for a command that
 // does not come, writing state k again every 250 ms (a governor that joined late has not seen it),
-// and applies the failsafe input when the command's time is up. Locks: a delivery may hold the
-// reader's vendor lock, then takes mutex_; mutex_ is never held while taking from the reader.
+// and applies the failsafe input when the command's time is up. It keeps those times from when
+// each state was written, so a delivery does not wake it (only the end of the run does): it wakes
+// at most every 250 ms or command timeout, not once a step. Locks: a delivery may hold the reader's
+// vendor lock, then takes mutex_; mutex_ is never held while taking from the reader.
 class LockstepLoop {
  public:
   struct Steps {
@@ -128,25 +130,23 @@ class LockstepLoop {
   // The main thread's part, once the readers of the state are there. False: the state is no longer finite.
   bool run() {
     std::unique_lock<std::mutex> lock(mutex_);
-    steps_.publish(0);
+    publish(0);
     while (!over() && !stop_requested()) {
-      const int waiting_for = k_;
-      const auto timeout = waiting_for == 0 ? start_timeout_ : command_timeout_;
-      const auto give_up = Clock::now() + timeout;
-      for (;;) {
-        const auto now = Clock::now();
-        if (now >= give_up) break;
-        if (changed_.wait_until(lock, std::min(give_up, now + kAskAgain),
-                                [&] { return k_ != waiting_for || failed_; }) ||
-            stop_requested())
-          break;
-        if (Clock::now() < give_up) steps_.publish(k_);  // ask again
+      const auto timeout = k_ == 0 ? start_timeout_ : command_timeout_;
+      const auto give_up = step_started_ + timeout;
+      const auto ask_again = last_asked_ + kAskAgain;
+      const auto now = Clock::now();
+      if (now >= give_up) {
+        ++failsafes_;
+        FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k_, static_cast<long long>(timeout.count()),
+                    failsafe_->name());
+        advance(failsafe_->input(k_, held_));
+      } else if (now >= ask_again) {
+        steps_.publish(k_);
+        last_asked_ = now;
+      } else {
+        changed_.wait_until(lock, std::min(give_up, ask_again), [&] { return over(); });
       }
-      if (k_ != waiting_for || failed_ || stop_requested()) continue;
-      ++failsafes_;
-      FG_LOG_WARN("no command for step %d within %lld ms: failsafe %s", k_, static_cast<long long>(timeout.count()),
-                  failsafe_->name());
-      advance(failsafe_->input(k_, held_));
     }
     return !failed_;
   }
@@ -164,9 +164,14 @@ class LockstepLoop {
       FG_LOG_ERROR("the state is no longer finite at step %d", k_ + 1);
       failed_ = true;
     } else {
-      steps_.publish(++k_);
+      publish(++k_);
     }
-    changed_.notify_all();
+    if (over()) changed_.notify_all();
+  }
+  // Under mutex_: state k written; its command's time, and the next ask, count from now.
+  void publish(int k) {
+    steps_.publish(k);
+    step_started_ = last_asked_ = Clock::now();
   }
 
   const Steps steps_;
@@ -177,6 +182,8 @@ class LockstepLoop {
   mutable std::mutex mutex_;  // the members below, between the deliveries and the main thread
   std::condition_variable changed_;
   int k_ = 0;  // the step whose command is awaited
+  Clock::time_point step_started_;  // when state k_ was first written
+  Clock::time_point last_asked_;    // when it was last written
   bool failed_ = false;
   Model::Input held_;  // the last input applied
   std::uint64_t failsafes_ = 0;
