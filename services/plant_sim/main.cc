@@ -27,8 +27,8 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-// After the readers matched, before state 0.
-constexpr std::chrono::milliseconds kStartSettle(300);
+// After the readers matched: how long state 0 is written again until every reader acknowledged it.
+constexpr std::chrono::seconds kStartAcknowledged(10);
 // How often a plant waiting for the command of its state publishes that state again.
 constexpr std::chrono::milliseconds kAskAgain(250);
 // After the last state, at most, before the participant is deleted: until every reader has
@@ -130,7 +130,7 @@ class LockstepLoop {
   // The main thread's part, once the readers of the state are there. False: the state is no longer finite.
   bool run() {
     std::unique_lock<std::mutex> lock(mutex_);
-    publish(0);
+    if (k_ == 0) publish(0);  // else command 0 came with attach(), in answer to the start's state 0
     while (!over() && !stop_requested()) {
       const auto timeout = k_ == 0 ? start_timeout_ : command_timeout_;
       const auto give_up = step_started_ + timeout;
@@ -297,12 +297,26 @@ int plant_main(int argc, char** argv) {
 
   // Discovery across vendors can take seconds: a state published before its readers matched would
   // be lost to them (volatile), so the plant starts when they are all there. Matching is seen from
-  // the writer's side first; the settle time lets each reader match the writer on its side too
-  // (seen: a recorder that missed state 0, so a run without its first step).
+  // the writer's side first, and a reader may match the writer on its own side much later (seen: a
+  // Cyclone recorder behind a Fast DDS plant, 0.7 s after the other readers, whose record began at
+  // state 13). Such a reader acknowledges nothing, and skips what was written before it matched:
+  // state 0 is written until every reader has acknowledged it, and the flight, which writes it
+  // again, begins once they all have.
   if (!states->wait_for_readers(readers_expected, o.start_timeout))
     FG_LOG_WARN("only %d of %d readers of %s matched within %lld ms; starting anyway", states->status().matched_readers,
                 readers_expected, dds::topics::kPlantState, static_cast<long long>(o.start_timeout.count()));
-  std::this_thread::sleep_for(kStartSettle);
+  bool heard = false;
+  const auto asked = Clock::now();
+  for (const auto give_up = asked + kStartAcknowledged; !heard && Clock::now() < give_up && !stop_requested();) {
+    publish(0);
+    heard = states->wait_for_acknowledgments(kAskAgain);
+  }
+  if (heard)
+    FG_LOG_INFO("every reader of %s acknowledged state 0 within %lld ms", dds::topics::kPlantState,
+                static_cast<long long>(std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked).count()));
+  else if (!stop_requested())
+    FG_LOG_WARN("not every reader of %s acknowledged state 0 within %lld s; starting anyway", dds::topics::kPlantState,
+                static_cast<long long>(kStartAcknowledged.count()));
   FG_LOG_INFO("%s, %d steps of %.3f s, %d substeps", mode.c_str(), o.steps, ts, s.plant_substeps);
   if (lockstep) {
     lockstep->attach(*commands);
@@ -315,7 +329,12 @@ int plant_main(int argc, char** argv) {
     // The flight begins when the loop is closed, as in lockstep: state 0 is published again every
     // kAskAgain until its command comes, for at most the start timeout, and the clock starts then.
     // Without it a governor still waiting for its inputs (seen: a latched map that reached a Fast DDS
-    // governor from Cyclone perception 1 s late) left the first 13 steps to the failsafe.
+    // governor from Cyclone perception 1 s late) left the first 13 steps to the failsafe. A command 0
+    // that answered the start's state 0 is dropped: the governor answers the flight's state 0 again,
+    // and the flight's clock starts with that answer, not with the wait for the readers.
+    dds::ControlCommand before_the_flight;
+    while (commands->take(before_the_flight)) {
+    }
     const auto first_command = [&](Model::Input* u) {
       for (const auto give_up = Clock::now() + o.start_timeout; !stop_requested();) {
         const auto now = Clock::now();

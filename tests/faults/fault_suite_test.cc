@@ -50,8 +50,12 @@ using fg::testing::record_bytes;
 // The last `lines` lines of `text`.
 std::string tail(const std::string& text, int lines) {
   std::size_t at = text.size();
-  for (int n = 0; n <= lines && at != std::string::npos && at > 0; ++n) at = text.rfind('\n', at - 1);
-  return at == std::string::npos ? text : text.substr(at + 1);
+  for (int n = 0; n <= lines; ++n) {
+    if (at == 0) return text;
+    at = text.rfind('\n', at - 1);
+    if (at == std::string::npos) return text;
+  }
+  return text.substr(at + 1);
 }
 
 std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/" + name + ".textproto"; }
@@ -181,7 +185,7 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   std::filesystem::create_directories(std::filesystem::path(dir).parent_path());
   const fg::testing::ProcessResult run = fg::testing::run_fgctl(FG_NETNS_RUN, args);
   o.exit_code = run.exit_code;
-  o.output = run.output;
+  o.output = run.output + read_file(dir + ".stdout");  // what it printed: its JSON, or why it failed
   fg::record::RunSummary summary;
   if (!google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary).ok()) return o;
   o.violations = summary.safety().violations();
@@ -212,9 +216,11 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
     fg::record::RecordReader reader(dir + "/record.fgrec");
     fg::record::Sample sample;
     while (reader.next(&sample)) {
-      if (sample.has_control_command() && !command_written.count(sample.control_command().seq()))
-        command_written[sample.control_command().seq()] =
-            sample.source_time_ns() > 0 ? sample.source_time_ns() : sample.receive_time_ns();
+      // Each command's first writing, but command 0's last: the plant writes state 0 until every
+      // reader has it, and the governor answers each; the flight's clock starts with the last answer.
+      const long command = sample.has_control_command() ? sample.control_command().seq() : -1;
+      if (sample.has_control_command() && (command == 0 || !command_written.count(command)))
+        command_written[command] = sample.source_time_ns() > 0 ? sample.source_time_ns() : sample.receive_time_ns();
       if (sample.has_plant_state()) {
         last_state = std::max<long>(last_state, sample.plant_state().seq());
         state_written.emplace(sample.plant_state().seq(), sample.source_time_ns());
