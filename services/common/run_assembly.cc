@@ -90,14 +90,15 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
     const auto command = command_times_.find(step.k);
     // Both writers' source times (one host, one clock): the recorder's receive times are its take
     // times, up to a poll period late, so they would measure the recorder, not the loop. A state the
-    // plant wrote again before its command came (it asks again every 250 ms: at the start of a real-
-    // time run while the governor still waits for its inputs, or after a lockstep timeout) waited
-    // for the governor, not on the loop: its step is left out.
+    // plant wrote again before its command came (state 0, until every reader has it and the loop is
+    // closed; a state whose command is late, every 250 ms) waited for the start or for the
+    // governor, not on the loop: its step is left out of the latency and of the cycle.
+    const bool repeated = repeated_states_.count(step.k) > 0;
     if (state != state_times_.end() && command != command_times_.end() && state->second.source_ns > 0 &&
-        command->second.source_ns > 0 && !repeated_states_.count(step.k))
+        command->second.source_ns > 0 && !repeated)
       latency.push_back(1e-6 * static_cast<double>(command->second.source_ns - state->second.source_ns));
     const auto next_state = state_times_.find(step.k + 1);
-    if (mode == "lockstep" && state != state_times_.end() && next_state != state_times_.end() &&
+    if (mode == "lockstep" && !repeated && state != state_times_.end() && next_state != state_times_.end() &&
         state->second.source_ns > 0 && next_state->second.source_ns > 0)
       cycle.push_back(1e-6 * static_cast<double>(next_state->second.source_ns - state->second.source_ns));
   }

@@ -317,6 +317,11 @@ int plant_main(int argc, char** argv) {
   else if (!stop_requested())
     FG_LOG_WARN("not every reader of %s acknowledged state 0 within %lld s; starting anyway", dds::topics::kPlantState,
                 static_cast<long long>(kStartAcknowledged.count()));
+  // A command 0 that answered those states is dropped: the flight writes state 0 again, the governor
+  // answers it again, and the flight starts with that answer, not with the wait for the readers.
+  dds::ControlCommand before_the_flight;
+  while (commands->take(before_the_flight)) {
+  }
   FG_LOG_INFO("%s, %d steps of %.3f s, %d substeps", mode.c_str(), o.steps, ts, s.plant_substeps);
   if (lockstep) {
     lockstep->attach(*commands);
@@ -329,12 +334,7 @@ int plant_main(int argc, char** argv) {
     // The flight begins when the loop is closed, as in lockstep: state 0 is published again every
     // kAskAgain until its command comes, for at most the start timeout, and the clock starts then.
     // Without it a governor still waiting for its inputs (seen: a latched map that reached a Fast DDS
-    // governor from Cyclone perception 1 s late) left the first 13 steps to the failsafe. A command 0
-    // that answered the start's state 0 is dropped: the governor answers the flight's state 0 again,
-    // and the flight's clock starts with that answer, not with the wait for the readers.
-    dds::ControlCommand before_the_flight;
-    while (commands->take(before_the_flight)) {
-    }
+    // governor from Cyclone perception 1 s late) left the first 13 steps to the failsafe.
     const auto first_command = [&](Model::Input* u) {
       for (const auto give_up = Clock::now() + o.start_timeout; !stop_requested();) {
         const auto now = Clock::now();
