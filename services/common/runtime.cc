@@ -143,6 +143,12 @@ dds::QosOptions trajectory_writer_options() {
   return o;
 }
 
+dds::QosOptions unwatched_reader_options() {
+  dds::QosOptions o;
+  o.unwatched = true;
+  return o;
+}
+
 ServiceContext make_context(const cli::Args& args, const std::string& service) {
   Log::configure(service, Log::parse_level(args.get("log-level")));
   const int rt_priority = args.get_int("rt-priority");

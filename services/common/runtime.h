@@ -49,6 +49,9 @@ struct ServiceContext {
 // request and solution, up to 38 kB at N = 200) keep 32.
 dds::QosOptions writer_options();
 dds::QosOptions trajectory_writer_options();
+// The QoS options of a reader that never looks at its deadline or its writers' liveliness
+// (QosOptions::unwatched): the nmpc's requests, the plant's commands, fgctl's recorder.
+dds::QosOptions unwatched_reader_options();
 
 // Parses the standard options' values: loads the scenario, creates the participant. Throws
 // cli::UsageError (bad flag value), config::ScenarioError (bad scenario), dds::DdsError.

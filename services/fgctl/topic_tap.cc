@@ -1,5 +1,7 @@
 #include "services/fgctl/topic_tap.h"
 
+#include "services/common/runtime.h"
+
 #include <chrono>
 
 namespace fg::fgctl {
@@ -26,9 +28,8 @@ struct TopicTap::Readers {
   template <class T>
   static void open(Tap<T>& tap, dds::Participant& p, const char* topic, dds::QosProfile profile, int depth,
                    const std::string& vehicle) {
-    dds::QosOptions options;
+    dds::QosOptions options = services::unwatched_reader_options();  // a recorder reports neither
     options.history_depth = depth;
-    options.unwatched = true;  // a recorder reports no deadline or liveliness, and wakes no timer a sample
     tap.topic = topic;
     tap.reader = p.reader<T>(topic, profile, options, {vehicle});
   }

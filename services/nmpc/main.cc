@@ -98,9 +98,9 @@ class NmpcService {
     // A delivery before `ready_` (during a reader's creation) leaves its samples for the drain below.
     maps_ = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {},
                                        {c.vehicle_id, [this] { guarded([this] { take_maps(); }); }});
-    dds::QosOptions unwatched;  // the solver answers whoever asks; it never asks whether its client lives
-    unwatched.unwatched = true;
-    requests_ = p.reader<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, unwatched,
+    // Unwatched: the solver answers whoever asks; it never asks whether its client lives.
+    requests_ = p.reader<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply,
+                                           unwatched_reader_options(),
                                            {c.vehicle_id, [this] { guarded([this] { take_requests(); }); }});
     {
       std::unique_lock<std::shared_mutex> whole(whole_);

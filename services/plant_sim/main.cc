@@ -275,10 +275,8 @@ int plant_main(int argc, char** argv) {
                      failsafe_law, o.steps, o.start_timeout, o.command_timeout, hover);
   // Lockstep: taken and applied on the delivering thread (after lockstep, so destroyed before it).
   // Unwatched: the plant's own command timeout, not the DDS deadline, starts the failsafe.
-  dds::QosOptions unwatched;
-  unwatched.unwatched = true;
   auto commands = p.reader<dds::ControlCommand>(
-      dds::topics::kControlCommand, dds::QosProfile::kCommand, unwatched,
+      dds::topics::kControlCommand, dds::QosProfile::kCommand, unwatched_reader_options(),
       lockstep ? dds::ReaderOptions(c.vehicle_id, [&lockstep] { lockstep->on_commands(); }) : dds::ReaderOptions(c.vehicle_id));
   // Real time: the command answering step k, if one arrives by `until`; older ones are dropped.
   auto command_for = [&](int k, Clock::time_point until, Model::Input* u) {
@@ -305,13 +303,17 @@ int plant_main(int argc, char** argv) {
   if (!states->wait_for_readers(readers_expected, o.start_timeout))
     FG_LOG_WARN("only %d of %d readers of %s matched within %lld ms; starting anyway", states->status().matched_readers,
                 readers_expected, dds::topics::kPlantState, static_cast<long long>(o.start_timeout.count()));
-  bool heard = false;
+  // Until every reader has acknowledged every state (true), `within` at most or a stop; `each`
+  // before every wait of `slice`.
+  const auto acknowledged_within = [&](Clock::duration within, Clock::duration slice, const std::function<void()>& each) {
+    for (const auto give_up = Clock::now() + within; Clock::now() < give_up && !stop_requested();) {
+      each();
+      if (states->wait_for_acknowledgments(slice)) return true;
+    }
+    return false;
+  };
   const auto asked = Clock::now();
-  for (const auto give_up = asked + kStartAcknowledged; !heard && Clock::now() < give_up && !stop_requested();) {
-    publish(0);
-    heard = states->wait_for_acknowledgments(kAskAgain);
-  }
-  if (heard)
+  if (acknowledged_within(kStartAcknowledged, kAskAgain, [&] { publish(0); }))
     FG_LOG_INFO("every reader of %s acknowledged state 0 within %lld ms", dds::topics::kPlantState,
                 static_cast<long long>(std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked).count()));
   else if (!stop_requested())
@@ -373,10 +375,7 @@ int plant_main(int argc, char** argv) {
   // What a slower reader has not acknowledged goes with the writer's history (seen: a recorder
   // descheduled for 0.2 s behind a lockstep loop of 3000 steps/s, and runs that ended without
   // their last state): the plant waits for every reader before it goes.
-  bool acknowledged = false;
-  for (const auto until = Clock::now() + kFinalAckWait; !acknowledged && Clock::now() < until && !stop_requested();)
-    acknowledged = states->wait_for_acknowledgments(50ms);
-  if (!acknowledged && !stop_requested())
+  if (!acknowledged_within(kFinalAckWait, 50ms, [] {}) && !stop_requested())
     FG_LOG_WARN("not every reader of %s acknowledged every state within %lld s", dds::topics::kPlantState,
                 static_cast<long long>(kFinalAckWait.count()));
   FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "

@@ -136,6 +136,14 @@ class Probe {
   pid_t pid_ = -1;
 };
 
+// Five of the probe's commands, each within the match timeout: the probe is there and writing.
+void take_five_commands(Reader<ControlCommand>& reader) {
+  ControlCommand command;
+  for (int received = 0; received < 5; ++received) {
+    ASSERT_TRUE(reader.take_within(command, kMatchTimeout)) << "the probe's commands never arrived";
+  }
+}
+
 TEST_P(DdsDelivery, KilledWriterRaisesDeadlineMissedAndLivelinessLost) {
   const int domain_id = domains::kKilledWriter + GetParam();
   auto subscriber = participant(pair().reader, domain_id, "killed-writer-subscriber");
@@ -146,10 +154,8 @@ TEST_P(DdsDelivery, KilledWriterRaisesDeadlineMissedAndLivelinessLost) {
 
   Probe probe(pair().writer, domain_id);
   ASSERT_TRUE(probe.started());
+  ASSERT_NO_FATAL_FAILURE(take_five_commands(*reader));
   ControlCommand command;
-  for (int received = 0; received < 5; ++received) {
-    ASSERT_TRUE(reader->take_within(command, kMatchTimeout)) << "the probe's commands never arrived";
-  }
   while (reader->take(command)) {
   }
   const ReaderStatus before = reader->status();
@@ -190,10 +196,7 @@ TEST_P(DdsDelivery, UnwatchedReaderTakesFromAWatchedWriterAndMissesNoDeadline) {
 
   Probe probe(pair().writer, domain_id);
   ASSERT_TRUE(probe.started());
-  ControlCommand command;
-  for (int received = 0; received < 5; ++received) {
-    ASSERT_TRUE(reader->take_within(command, kMatchTimeout)) << "the probe's commands never arrived";
-  }
+  ASSERT_NO_FATAL_FAILURE(take_five_commands(*reader));
   probe.kill_now();
   std::this_thread::sleep_for(4 * kCommandDeadline);
   EXPECT_EQ(reader->status().deadline_missed, 0u) << "an unwatched reader watched the deadline";
