@@ -84,11 +84,15 @@ std::optional<Reply> DdsNmpcClient::accept(const Request& request, std::uint64_t
 }
 
 std::string DdsNmpcClient::reported_dead(const dds::ReaderStatus& solvers) const {
-  // None alive by its vendor's word ("liveliness lost"), or none matched at all ("none matched": a
-  // killed service's writer is unmatched once its participant's lease ends), and no answer lately
-  // to prove one alive.
+  // None alive by its vendor's word after one was lost ("liveliness lost"), or none matched at all
+  // ("none matched": a killed service's writer is unmatched once its participant's lease ends), and
+  // no answer lately to prove one alive. A matched writer never yet lost is not dead: Fast DDS
+  // counts a writer alive only once it has written or asserted itself (Cyclone: once matched), so
+  // before its first answer a solver that is starting (seen: waiting for its map) is not alive, and
+  // must be waited for as in-process, not probed.
   if (solvers.alive_writers > 0 || (last_heard_ && Clock::now() - *last_heard_ < kProofOfLife)) return {};
-  return solvers.matched_writers == 0 ? "none matched" : "liveliness lost";
+  if (solvers.matched_writers == 0) return "none matched";
+  return solvers.liveliness_lost > 0 ? "liveliness lost" : std::string();
 }
 
 Reply DdsNmpcClient::end(Reply reply) {

@@ -27,6 +27,7 @@ struct FakeSolver {
   std::chrono::milliseconds answer_after{0};
   bool hold_next = false;
   bool vendor_says_alive = false;
+  bool vendor_reported_loss = true;  // while not alive: it was alive once and its liveliness was lost
   int matched = 1;          // solution writers matched
   int unmatched_looks = 0;  // the next status() calls that report none matched, whatever `matched` says
   int requests = 0;
@@ -87,6 +88,7 @@ class SolutionReader final : public dds::detail::ReaderBackend {
     s.matched_writers = solver_->unmatched_looks > 0 ? 0 : solver_->matched;
     solver_->unmatched_looks = std::max(0, solver_->unmatched_looks - 1);
     s.alive_writers = solver_->vendor_says_alive && s.matched_writers > 0 ? 1 : 0;
+    s.liveliness_lost = !solver_->vendor_says_alive && solver_->vendor_reported_loss ? 1 : 0;
     return s;
   }
   bool wait_for_writers(int, std::chrono::nanoseconds) override { return true; }
@@ -120,6 +122,18 @@ class DdsNmpcClientTest : public ::testing::Test {
 TEST_F(DdsNmpcClientTest, ASolverReportedAliveIsWaitedFor) {
   solver_.vendor_says_alive = true;
   solver_.answer_after = 20ms;
+  const Reply reply = client_.solve(request(1, 5000ms));
+  EXPECT_EQ(reply.reason, "did not converge");
+  EXPECT_EQ(client_.counters().solver_not_alive, 0u);
+}
+
+// Fast DDS reports a matched writer alive only once it has written or asserted its liveliness:
+// before its first answer a solver is matched, not alive, and was never lost. It is waited for as
+// a live one (seen: a solver still waiting for its map, probed for 2 ms, made the first 22 steps of
+// a lockstep run fall back).
+TEST_F(DdsNmpcClientTest, AMatchedSolverNeverReportedLostIsWaitedFor) {
+  solver_.vendor_reported_loss = false;
+  solver_.answer_after = 20ms;  // longer than the probe's window
   const Reply reply = client_.solve(request(1, 5000ms));
   EXPECT_EQ(reply.reason, "did not converge");
   EXPECT_EQ(client_.counters().solver_not_alive, 0u);
