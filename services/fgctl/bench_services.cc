@@ -15,6 +15,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 #include <unistd.h>
@@ -63,16 +64,31 @@ record::RunSummary read_summary(const std::string& path) {
   return summary;
 }
 
-// resources.json of `fgctl run`: {"service": {"peak_rss_mb": x, "exit_code": c}, ...}.
-std::vector<std::pair<std::string, double>> read_resources(const std::string& path) {
+// resources.json of `fgctl run`: {"service": {"peak_rss_mb": x, "exit_code": c, and of a completed
+// run "flight_cpu_ms_per_step": y, "flight_context_switches_per_step": z}, ..., "fgctl": {flight
+// fields only}}.
+struct FlightUse {
+  double cpu_ms = 0.0;           // per step
+  double context_switches = 0.0;  // per step
+};
+struct Resources {
+  std::vector<std::pair<std::string, double>> rss;  // peak RSS [MB] of each service
+  std::map<std::string, FlightUse> flight;          // of each process (fgctl: the recorder and the mission)
+};
+Resources read_resources(const std::string& path) {
   google::protobuf::Struct resources;
   if (!google::protobuf::util::JsonStringToMessage(bench::read_text_file(path), &resources).ok())
     throw std::runtime_error("cannot read " + path);
-  std::vector<std::pair<std::string, double>> rss;
-  for (const auto& [service, entry] : resources.fields())
-    rss.emplace_back(service, entry.struct_value().fields().at("peak_rss_mb").number_value());
-  std::sort(rss.begin(), rss.end());
-  return rss;
+  Resources r;
+  for (const auto& [process, entry] : resources.fields()) {
+    const auto& fields = entry.struct_value().fields();
+    if (const auto rss = fields.find("peak_rss_mb"); rss != fields.end()) r.rss.emplace_back(process, rss->second.number_value());
+    const auto cpu = fields.find("flight_cpu_ms_per_step"), switches = fields.find("flight_context_switches_per_step");
+    if (cpu != fields.end() && switches != fields.end())
+      r.flight[process] = {cpu->second.number_value(), switches->second.number_value()};
+  }
+  std::sort(r.rss.begin(), r.rss.end());
+  return r;
 }
 
 // A lockstep run again with one setting of fgctl run changed, for what that setting takes off the
@@ -123,6 +139,7 @@ struct DdsRun {
   bool is_variant() const { return !variant.flags.empty(); }
   record::RunSummary summary;
   std::vector<std::pair<std::string, double>> rss;  // per service
+  std::map<std::string, FlightUse> flight;           // per process, during the flight
   int exit_code = -1;
 };
 
@@ -208,7 +225,9 @@ int bench_services(int argc, char** argv, int first) {
       throw std::runtime_error("fgctl run (" + mode + ", " + vendor + ") exited with " + std::to_string(r.exit_code) +
                                " (see " + dir + ".log)");
     r.summary = read_summary(dir + "/summary.json");
-    r.rss = read_resources(dir + "/resources.json");
+    Resources resources = read_resources(dir + "/resources.json");
+    r.rss = std::move(resources.rss);
+    r.flight = std::move(resources.flight);
     return r;
   };
   // The machine's speed drifts from minute to minute: the in-process loop and each vendor's
@@ -323,6 +342,41 @@ int bench_services(int argc, char** argv, int first) {
              << fixed(mb / kServiceRssLimitMb, 2) << " |\n";
     }
 
+  // Where each vendor's cycle spends the machine's two cores: every process's CPU time and context
+  // switches per step during the flight, of each vendor's run in the cycle table.
+  std::ostringstream cpu;
+  std::vector<const DdsRun*> lockstep_runs;
+  for (const auto& r : runs)
+    if (!r.is_variant() && r.mode == "lockstep" && !r.flight.empty()) lockstep_runs.push_back(&r);
+  if (!lockstep_runs.empty()) {
+    cpu << "| process, during the flight |";
+    for (const DdsRun* r : lockstep_runs) cpu << " " << r->vendor << ": CPU per step [ms] | context switches per step |";
+    cpu << "\n|---|";
+    for (std::size_t i = 0; i < lockstep_runs.size(); ++i) cpu << "---|---|";
+    cpu << "\n";
+    std::set<std::string> processes;
+    for (const DdsRun* r : lockstep_runs)
+      for (const auto& [process, use] : r->flight) processes.insert(process);
+    std::vector<FlightUse> totals(lockstep_runs.size());
+    for (const auto& process : processes) {
+      cpu << "| " << (process == "fgctl" ? "fgctl (the recorder, the mission)" : process) << " |";
+      for (std::size_t i = 0; i < lockstep_runs.size(); ++i) {
+        const auto use = lockstep_runs[i]->flight.find(process);
+        if (use == lockstep_runs[i]->flight.end()) {
+          cpu << " – | – |";
+          continue;
+        }
+        totals[i].cpu_ms += use->second.cpu_ms;
+        totals[i].context_switches += use->second.context_switches;
+        cpu << " " << fixed(use->second.cpu_ms, 3) << " | " << fixed(use->second.context_switches, 1) << " |";
+      }
+      cpu << "\n";
+    }
+    cpu << "| all of them |";
+    for (const auto& t : totals) cpu << " " << fixed(t.cpu_ms, 3) << " | " << fixed(t.context_switches, 1) << " |";
+    cpu << "\n";
+  }
+
   const bench::Machine machine = bench::this_machine();
   std::ostringstream page;
   page << "## The services over DDS: the added cycle time and the memory of each service\n\n"
@@ -355,8 +409,12 @@ int bench_services(int argc, char** argv, int first) {
           " (one run each, not alternated; not counted against the goal)\n"
        << "- memory: each process's peak RSS from the kernel at its exit (wait4's ru_maxrss), of the runs in the"
           " table (the in-process loop: its first round); the two variant runs are left out (the same processes"
-          " again)\n\n"
-       << cycle.str() << "\n" << beyond.str() << "\n" << memory.str() << "\n"
+          " again)\n"
+       << "- CPU: each process's time on a CPU and its context switches (voluntary or not), summed over its"
+          " threads from /proc/PID/task/*/schedstat and status, between the first recorded step and the last,"
+          " per step, of each vendor's lockstep run in the first table; a cycle that takes more of the two"
+          " cores waits more for them\n\n"
+       << cycle.str() << "\n" << beyond.str() << "\n" << (cpu.str().empty() ? "" : cpu.str() + "\n") << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "
        << (worst_added ? fixed(*worst_added, 3) + " ms" : "–") << " | ≤ " << kAddedCycleGoalMs << " ms | "
@@ -368,7 +426,7 @@ int bench_services(int argc, char** argv, int first) {
        << " MB | " << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
   bench::write_text_file(out_dir + "/services.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
-  std::cout << cycle.str() << "\n" << beyond.str() << "\n" << memory.str() << "\noutputs: " << out_dir << "/services.md"
+  std::cout << cycle.str() << "\n" << beyond.str() << "\n" << (cpu.str().empty() ? "" : cpu.str() + "\n") << memory.str() << "\noutputs: " << out_dir << "/services.md"
             << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
   for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
   return violated ? cli::kSafetyViolated : cli::kOk;

@@ -4,6 +4,8 @@
 #include <csignal>
 #include <cstring>
 #include <fcntl.h>
+#include <filesystem>
+#include <fstream>
 #include <sched.h>
 #include <stdexcept>
 #include <sys/prctl.h>
@@ -104,6 +106,35 @@ int ChildProcess::stop(std::chrono::milliseconds grace) {
     if (wait4(pid_, &status, 0, &usage) == pid_) reap(status, usage);
   }
   return exit_code_;
+}
+
+std::optional<CpuUse> read_cpu_use(pid_t pid) {
+  namespace fs = std::filesystem;
+  const fs::path tasks = fs::path("/proc") / std::to_string(pid) / "task";
+  std::error_code error;
+  fs::directory_iterator thread(tasks, error);
+  if (error) return std::nullopt;
+  CpuUse use;
+  int threads = 0;
+  for (; thread != fs::directory_iterator(); thread.increment(error)) {
+    if (error) return std::nullopt;
+    std::ifstream schedstat(thread->path() / "schedstat");
+    std::int64_t on_cpu_ns = 0;
+    if (!(schedstat >> on_cpu_ns)) continue;  // the thread ended meanwhile
+    std::ifstream status(thread->path() / "status");
+    std::int64_t switches = 0;
+    for (std::string key; status >> key;) {
+      if (key == "voluntary_ctxt_switches:" || key == "nonvoluntary_ctxt_switches:") {
+        std::int64_t n = 0;
+        if (status >> n) switches += n;
+      }
+    }
+    use.on_cpu_ns += on_cpu_ns;
+    use.context_switches += switches;
+    ++threads;
+  }
+  if (threads == 0) return std::nullopt;
+  return use;
 }
 
 }  // namespace fg::fgctl

@@ -4,6 +4,8 @@
 // `kill -9` of fgctl leaves a service behind. A child starts in the scheduling class fgctl had
 // before enter_batch_scheduling() (SCHED_OTHER, or what the user started fgctl with, e.g. `chrt -f`).
 #include <chrono>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <sys/resource.h>
 #include <sys/types.h>
@@ -44,5 +46,15 @@ class ChildProcess {
 // sample would otherwise wake a thread that competes with the control loop it records), before they
 // are created. Children of ChildProcess get the class from before. False (errno set) when refused.
 bool enter_batch_scheduling();
+
+// A process's use of the CPU so far, summed over the threads it has now (a thread that already
+// ended is not counted): time on a CPU (/proc/PID/task/*/schedstat) and context switches,
+// voluntary and not (/proc/PID/task/*/status).
+struct CpuUse {
+  std::int64_t on_cpu_ns = 0;
+  std::int64_t context_switches = 0;
+};
+// nullopt when the process is gone or /proc does not tell.
+std::optional<CpuUse> read_cpu_use(pid_t pid);
 
 }  // namespace fg::fgctl

@@ -23,6 +23,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -63,20 +64,81 @@ dds::Vendor vendor_option(const cli::Args& args, const std::string& name, dds::V
   return *v;
 }
 
-// resources.json: each service's peak resident set (the kernel's, at its exit).
-void write_resources(const std::vector<std::unique_ptr<ChildProcess>>& children, const std::string& path, bool quiet) {
+// Each process's CPU during the flight: read from /proc when the first step is recorded and when
+// the last one is, over the steps between. A service restarted in between (a new pid) is left out.
+class FlightCpu {
+ public:
+  struct PerStep {
+    double cpu_ms = 0.0;
+    double context_switches = 0.0;
+  };
+
+  bool begun() const { return from_step_ >= 0; }
+  bool ended() const { return to_step_ >= 0; }
+  void begin(std::int64_t step, const std::vector<std::unique_ptr<ChildProcess>>& children) {
+    from_step_ = step;
+    at_begin_ = read_all(children);
+  }
+  void end(std::int64_t step, const std::vector<std::unique_ptr<ChildProcess>>& children) {
+    to_step_ = step;
+    at_end_ = read_all(children);
+  }
+  // Of the process `name` (a service, or "fgctl": the recorder and the mission).
+  std::optional<PerStep> per_step(const std::string& name) const {
+    const auto a = at_begin_.find(name), b = at_end_.find(name);
+    if (!ended() || to_step_ <= from_step_ || a == at_begin_.end() || b == at_end_.end() || a->second.pid != b->second.pid)
+      return std::nullopt;
+    const double steps = static_cast<double>(to_step_ - from_step_);
+    return PerStep{1e-6 * static_cast<double>(b->second.use.on_cpu_ns - a->second.use.on_cpu_ns) / steps,
+                   static_cast<double>(b->second.use.context_switches - a->second.use.context_switches) / steps};
+  }
+  std::int64_t steps() const { return ended() ? to_step_ - from_step_ : 0; }
+
+ private:
+  struct Reading {
+    pid_t pid = -1;
+    CpuUse use;
+  };
+  static std::map<std::string, Reading> read_all(const std::vector<std::unique_ptr<ChildProcess>>& children) {
+    std::map<std::string, Reading> readings;
+    for (const auto& child : children)
+      if (child->running())
+        if (const auto use = read_cpu_use(child->pid())) readings[child->name()] = {child->pid(), *use};
+    if (const auto use = read_cpu_use(getpid())) readings["fgctl"] = {getpid(), *use};
+    return readings;
+  }
+  std::int64_t from_step_ = -1, to_step_ = -1;
+  std::map<std::string, Reading> at_begin_, at_end_;
+};
+
+// resources.json: each service's peak resident set (the kernel's, at its exit) and, of a completed
+// run, the CPU time and context switches per step of each process during the flight (fgctl's own
+// too: the recorder and the mission).
+void write_resources(const std::vector<std::unique_ptr<ChildProcess>>& children, const FlightCpu& flight,
+                     const std::string& path, bool quiet) {
   std::ofstream out(path);
   out << "{";
   std::string line;
+  auto flight_fields = [&](const std::string& name) {
+    const auto per_step = flight.per_step(name);
+    if (!per_step) return std::string();
+    char fields[160];
+    std::snprintf(fields, sizeof fields, "\"flight_steps\": %lld, \"flight_cpu_ms_per_step\": %.4f, \"flight_context_switches_per_step\": %.2f",
+                  static_cast<long long>(flight.steps()), per_step->cpu_ms, per_step->context_switches);
+    return std::string(fields);
+  };
   for (std::size_t i = 0; i < children.size(); ++i) {
     char entry[160];
-    std::snprintf(entry, sizeof entry, "%s\n  \"%s\": {\"peak_rss_mb\": %.1f, \"exit_code\": %d}", i ? "," : "",
+    std::snprintf(entry, sizeof entry, "%s\n  \"%s\": {\"peak_rss_mb\": %.1f, \"exit_code\": %d", i ? "," : "",
                   children[i]->name().c_str(), children[i]->peak_rss_mb(), children[i]->exit_code());
-    out << entry;
+    const std::string fields = flight_fields(children[i]->name());
+    out << entry << (fields.empty() ? "" : ", ") << fields << "}";
     char brief[80];
     std::snprintf(brief, sizeof brief, " %s %.1f", children[i]->name().c_str(), children[i]->peak_rss_mb());
     line += brief;
   }
+  if (const std::string fields = flight_fields("fgctl"); !fields.empty())
+    out << (children.empty() ? "" : ",") << "\n  \"fgctl\": {" << fields << "}";
   out << "\n}\n";
   if (!out) std::fprintf(stderr, "run: cannot write %s\n", path.c_str());
   if (!quiet) std::fprintf(stderr, "run: peak RSS [MB]%s\n", line.c_str());
@@ -341,9 +403,12 @@ int run_command(int argc, char** argv, int first) {
   auto last_progress = started;
   std::string stopped_because;
   std::optional<Clock::time_point> plant_done_at;
+  FlightCpu flight_cpu;
   while (stopped_because.empty()) {
     tap.wait_and_drain(20ms, sink);
     const std::int64_t k = run.contiguous_steps();
+    if (k >= 1 && !flight_cpu.begun()) flight_cpu.begin(k, children);
+    if (k >= steps && flight_cpu.begun() && !flight_cpu.ended()) flight_cpu.end(k, children);
     if (k >= 0) publish_targets_until(static_cast<double>(k) * ts);
     injector.advance(static_cast<double>(std::max<std::int64_t>(k, 0)) * ts);
     if (k >= steps) stopped_because = "completed";
@@ -374,7 +439,7 @@ int run_command(int argc, char** argv, int first) {
   }
   tap.drain(sink);
   recorder.close();
-  write_resources(children, out_dir + "/resources.json", quiet);
+  write_resources(children, flight_cpu, out_dir + "/resources.json", quiet);
   if (!quiet) {
     std::fprintf(stderr, "run: %s after %.1f s of wall-clock time; %llu samples in %s\n", stopped_because.c_str(),
                  std::chrono::duration<double>(Clock::now() - started).count(),

@@ -4,6 +4,7 @@
 #include "idl/run_summary.pb.h"
 #include "tests/support/fgctl_process.h"
 
+#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -117,6 +118,18 @@ TEST_P(LockstepRun, EqualsInProcessTrajectoryAndReportReproducesSummary) {
   const std::string resources = read_file(dir + "/resources.json");
   for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
     EXPECT_NE(resources.find(std::string("\"") + service + "\": {\"peak_rss_mb\": "), std::string::npos) << resources;
+  // And, of the completed run, every process's CPU during the flight (fgctl's own too).
+  google::protobuf::Struct usage;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(resources, &usage).ok()) << resources;
+  for (const char* process : {"plant_sim", "perception", "governor", "nmpc", "fgctl"}) {
+    const auto entry = usage.fields().find(process);
+    ASSERT_NE(entry, usage.fields().end()) << process << " missing from " << resources;
+    const auto& fields = entry->second.struct_value().fields();
+    ASSERT_TRUE(fields.count("flight_cpu_ms_per_step") && fields.count("flight_context_switches_per_step")) << resources;
+    EXPECT_GT(fields.at("flight_cpu_ms_per_step").number_value(), 0.0) << process;
+    EXPECT_GT(fields.at("flight_context_switches_per_step").number_value(), 0.0) << process;
+    EXPECT_GT(fields.at("flight_steps").number_value(), 0.0) << process;
+  }
   expect_safe_and_complete(summary);
 
   const auto distributed = states_and_inputs(dir + "/trajectory.csv");

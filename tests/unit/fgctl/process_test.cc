@@ -1,0 +1,51 @@
+// read_cpu_use: a process's CPU time and context switches, from /proc.
+#include "services/fgctl/process.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+namespace fg::fgctl {
+namespace {
+
+TEST(ReadCpuUse, CountsTheCpuTimeAndTheContextSwitchesOfThisProcess) {
+  const auto before = read_cpu_use(getpid());
+  ASSERT_TRUE(before.has_value());
+  volatile double sink = 0.0;
+  for (int i = 0; i < 20'000'000; ++i) sink = sink + 1e-9 * i;  // on a CPU
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));   // a voluntary switch
+  const auto after = read_cpu_use(getpid());
+  ASSERT_TRUE(after.has_value());
+  EXPECT_GT(after->on_cpu_ns, before->on_cpu_ns);
+  EXPECT_GT(after->context_switches, before->context_switches);
+}
+
+TEST(ReadCpuUse, SumsOverThreads) {
+  const auto before = read_cpu_use(getpid());
+  ASSERT_TRUE(before.has_value());
+  std::int64_t with_thread = 0;
+  std::thread worker([&] {
+    volatile double sink = 0.0;
+    for (int i = 0; i < 20'000'000; ++i) sink = sink + 1e-9 * i;
+    const auto during = read_cpu_use(getpid());  // this thread's time is in it while the thread lives
+    if (during) with_thread = during->on_cpu_ns;
+  });
+  worker.join();
+  EXPECT_GT(with_thread, before->on_cpu_ns);
+}
+
+TEST(ReadCpuUse, IsEmptyForAProcessThatIsGone) {
+  EXPECT_FALSE(read_cpu_use(-1).has_value());
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) _exit(0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_FALSE(read_cpu_use(child).has_value());
+}
+
+}  // namespace
+}  // namespace fg::fgctl
