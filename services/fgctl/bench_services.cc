@@ -143,6 +143,44 @@ struct DdsRun {
   int exit_code = -1;
 };
 
+// Where each vendor's cycle spends the machine's two cores: every process's CPU time and context
+// switches per step during the flight, of each vendor's lockstep run (variants left out); empty
+// when no run measured them.
+std::string cpu_table(const std::vector<DdsRun>& runs) {
+  std::vector<const DdsRun*> lockstep_runs;
+  for (const auto& r : runs)
+    if (!r.is_variant() && r.mode == "lockstep" && !r.flight.empty()) lockstep_runs.push_back(&r);
+  if (lockstep_runs.empty()) return {};
+  std::ostringstream cpu;
+  cpu << "| process, during the flight |";
+  for (const DdsRun* r : lockstep_runs) cpu << " " << r->vendor << ": CPU per step [ms] | context switches per step |";
+  cpu << "\n|---|";
+  for (std::size_t i = 0; i < lockstep_runs.size(); ++i) cpu << "---|---|";
+  cpu << "\n";
+  std::set<std::string> processes;
+  for (const DdsRun* r : lockstep_runs)
+    for (const auto& [process, use] : r->flight) processes.insert(process);
+  std::vector<FlightUse> totals(lockstep_runs.size());
+  for (const auto& process : processes) {
+    cpu << "| " << (process == "fgctl" ? "fgctl (the recorder, the mission)" : process) << " |";
+    for (std::size_t i = 0; i < lockstep_runs.size(); ++i) {
+      const auto use = lockstep_runs[i]->flight.find(process);
+      if (use == lockstep_runs[i]->flight.end()) {
+        cpu << " – | – |";
+        continue;
+      }
+      totals[i].cpu_ms += use->second.cpu_ms;
+      totals[i].context_switches += use->second.context_switches;
+      cpu << " " << fixed(use->second.cpu_ms, 3) << " | " << fixed(use->second.context_switches, 1) << " |";
+    }
+    cpu << "\n";
+  }
+  cpu << "| all of them |";
+  for (const auto& t : totals) cpu << " " << fixed(t.cpu_ms, 3) << " | " << fixed(t.context_switches, 1) << " |";
+  cpu << "\n";
+  return cpu.str();
+}
+
 }  // namespace
 
 int bench_services(int argc, char** argv, int first) {
@@ -342,40 +380,7 @@ int bench_services(int argc, char** argv, int first) {
              << fixed(mb / kServiceRssLimitMb, 2) << " |\n";
     }
 
-  // Where each vendor's cycle spends the machine's two cores: every process's CPU time and context
-  // switches per step during the flight, of each vendor's run in the cycle table.
-  std::ostringstream cpu;
-  std::vector<const DdsRun*> lockstep_runs;
-  for (const auto& r : runs)
-    if (!r.is_variant() && r.mode == "lockstep" && !r.flight.empty()) lockstep_runs.push_back(&r);
-  if (!lockstep_runs.empty()) {
-    cpu << "| process, during the flight |";
-    for (const DdsRun* r : lockstep_runs) cpu << " " << r->vendor << ": CPU per step [ms] | context switches per step |";
-    cpu << "\n|---|";
-    for (std::size_t i = 0; i < lockstep_runs.size(); ++i) cpu << "---|---|";
-    cpu << "\n";
-    std::set<std::string> processes;
-    for (const DdsRun* r : lockstep_runs)
-      for (const auto& [process, use] : r->flight) processes.insert(process);
-    std::vector<FlightUse> totals(lockstep_runs.size());
-    for (const auto& process : processes) {
-      cpu << "| " << (process == "fgctl" ? "fgctl (the recorder, the mission)" : process) << " |";
-      for (std::size_t i = 0; i < lockstep_runs.size(); ++i) {
-        const auto use = lockstep_runs[i]->flight.find(process);
-        if (use == lockstep_runs[i]->flight.end()) {
-          cpu << " – | – |";
-          continue;
-        }
-        totals[i].cpu_ms += use->second.cpu_ms;
-        totals[i].context_switches += use->second.context_switches;
-        cpu << " " << fixed(use->second.cpu_ms, 3) << " | " << fixed(use->second.context_switches, 1) << " |";
-      }
-      cpu << "\n";
-    }
-    cpu << "| all of them |";
-    for (const auto& t : totals) cpu << " " << fixed(t.cpu_ms, 3) << " | " << fixed(t.context_switches, 1) << " |";
-    cpu << "\n";
-  }
+  const std::string cpu = cpu_table(runs);
 
   const bench::Machine machine = bench::this_machine();
   std::ostringstream page;
@@ -415,7 +420,7 @@ int bench_services(int argc, char** argv, int first) {
           " per step, of each vendor's lockstep run in the first table; a cycle that takes more of the two"
           " cores waits more for them; what Fast DDS's extra is made of (its syscalls, its timers per sample),"
           " taken apart with builds that were not kept: deploy/dds/README.md\n\n"
-       << cycle.str() << "\n" << beyond.str() << "\n" << (cpu.str().empty() ? "" : cpu.str() + "\n") << memory.str() << "\n"
+       << cycle.str() << "\n" << beyond.str() << "\n" << (cpu.empty() ? "" : cpu + "\n") << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor (issue #4) | "
        << (worst_added ? fixed(*worst_added, 3) + " ms" : "–") << " | ≤ " << kAddedCycleGoalMs << " ms | "
@@ -427,7 +432,7 @@ int bench_services(int argc, char** argv, int first) {
        << " MB | " << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
   bench::write_text_file(out_dir + "/services.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
-  std::cout << cycle.str() << "\n" << beyond.str() << "\n" << (cpu.str().empty() ? "" : cpu.str() + "\n") << memory.str() << "\noutputs: " << out_dir << "/services.md"
+  std::cout << cycle.str() << "\n" << beyond.str() << "\n" << (cpu.empty() ? "" : cpu + "\n") << memory.str() << "\noutputs: " << out_dir << "/services.md"
             << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
   for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
   return violated ? cli::kSafetyViolated : cli::kOk;
