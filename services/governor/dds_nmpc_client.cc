@@ -28,9 +28,9 @@ double relative_scale(double value) { return std::max(1.0, std::abs(value)); }
 DdsNmpcClient::DdsNmpcClient(const Model& model, dds::Writer<dds::NmpcRequest>& requests,
                              dds::Reader<dds::NmpcSolution>& solutions, std::string vehicle_id,
                              const geometry::ObstacleMap& map, std::function<std::uint64_t()> map_version,
-                             SolutionTolerances tolerances)
+                             SolutionTolerances tolerances, std::chrono::nanoseconds new_solver_grace)
     : model_(&model), requests_(&requests), solutions_(&solutions), vehicle_id_(std::move(vehicle_id)), map_(&map),
-      map_version_(std::move(map_version)), tolerances_(tolerances) {}
+      map_version_(std::move(map_version)), tolerances_(tolerances), new_solver_grace_(new_solver_grace) {}
 
 std::string DdsNmpcClient::check(const Request& request, std::uint64_t map_version, const dds::NmpcSolution& answer,
                                  const Trajectory& solution) const {
@@ -83,16 +83,19 @@ std::optional<Reply> DdsNmpcClient::accept(const Request& request, std::uint64_t
   return reply;
 }
 
-std::string DdsNmpcClient::reported_dead(const dds::ReaderStatus& solvers) const {
-  // None alive by its vendor's word after one was lost ("liveliness lost"), or none matched at all
-  // ("none matched": a killed service's writer is unmatched once its participant's lease ends), and
-  // no answer lately to prove one alive. A matched writer never yet lost is not dead: Fast DDS
-  // counts a writer alive only once it has written or asserted itself (Cyclone: once matched), so
-  // before its first answer a solver that is starting (seen: waiting for its map) is not alive, and
-  // must be waited for as in-process, not probed.
-  if (solvers.alive_writers > 0 || (last_heard_ && Clock::now() - *last_heard_ < kProofOfLife)) return {};
+std::string DdsNmpcClient::reported_dead(const dds::ReaderStatus& solvers) {
+  const auto now = Clock::now();
+  if (solvers.matched_writers > matched_seen_) more_matched_ = now;  // a solver started, or restarted
+  matched_seen_ = solvers.matched_writers;
+  // None alive by its vendor's word ("liveliness lost"), or none matched at all ("none matched": a
+  // killed service's writer is unmatched once its participant's lease ends), and no answer lately
+  // to prove one alive. A solver that has just matched is not alive by Fast DDS's word until it
+  // asserts itself (seen: the first 22 steps of a lockstep run probed for 2 ms each, and fell
+  // back, while the solver waited for its map): it is waited for the grace, then probed.
+  if (solvers.alive_writers > 0 || (last_heard_ && now - *last_heard_ < kProofOfLife)) return {};
   if (solvers.matched_writers == 0) return "none matched";
-  return solvers.liveliness_lost > 0 ? "liveliness lost" : std::string();
+  if (more_matched_ && now - *more_matched_ < new_solver_grace_) return {};
+  return "liveliness lost";
 }
 
 Reply DdsNmpcClient::end(Reply reply) {

@@ -3,9 +3,10 @@
 // the request's deadline. Algorithm 1 calls it exactly as it calls the in-process client. Every
 // answer is validated before use (seq, finite, map version, ξ(0) = x(k), input bounds, constraints
 // along ξ, dynamics); the first valid answer to the current request wins, so several NMPC replicas
-// may answer at once. A solver the vendor reports not alive (liveliness lost), or none matched at
-// all (a killed one, once its lease ended), is not waited for: it is only probed, its request written and answers awaited briefly: an answer is proof of life, and
-// hand-back need not wait for the vendor's own liveliness to return.
+// may answer at once. A solver the vendor reports not alive (liveliness lost, or not yet asserted
+// a grace after it matched), or none matched at all (a killed one, once its lease ended), is not
+// waited for: it is only probed, its request written and answers awaited briefly: an answer is
+// proof of life, and hand-back need not wait for the vendor's own liveliness to return.
 // Two ways to use it: solve() blocks until the reply (the NmpcClient of Controller::step); or
 // start(), then on_answer() for each answer taken and on_time() when next_check() comes, for a
 // caller that takes the answers on the thread that delivers them (fg_governor). These three never
@@ -48,9 +49,13 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
  public:
   using Clock = std::chrono::steady_clock;
   // `map` is the governor's current map and `map_version` its version, both read at each request.
+  // `new_solver_grace`: how long after more solvers matched a solver not (yet) reported alive is
+  // still waited for (Fast DDS counts a writer alive only once it has written or asserted its
+  // liveliness, at the latest a quarter lease after it matched; Cyclone once it matched).
   DdsNmpcClient(const Model& model, dds::Writer<dds::NmpcRequest>& requests, dds::Reader<dds::NmpcSolution>& solutions,
                 std::string vehicle_id, const geometry::ObstacleMap& map, std::function<std::uint64_t()> map_version,
-                SolutionTolerances tolerances = {});
+                SolutionTolerances tolerances = {},
+                std::chrono::nanoseconds new_solver_grace = std::chrono::milliseconds(500));
 
   Reply solve(const Request& request) override;
 
@@ -76,8 +81,8 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   // The answer's reply if it is a valid one for `request`; else why not in `reason`.
   std::optional<Reply> accept(const Request& request, std::uint64_t map_version, const dds::NmpcSolution& answer,
                               std::string* reason);
-  // Why no solver is waited for, or empty while one is.
-  std::string reported_dead(const dds::ReaderStatus& solvers) const;
+  // Why no solver is waited for, or empty while one is; notes when more solvers matched.
+  std::string reported_dead(const dds::ReaderStatus& solvers);
   // Ends the request in flight with `reply`.
   Reply end(Reply reply);
   // The request in flight ends with an answer of it (its wait and the solver's time are known).
@@ -109,6 +114,9 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   std::optional<InFlight> in_flight_;
   std::optional<std::int64_t> last_answered_seq_;
   std::optional<Clock::time_point> last_heard_;  // when the last answer of any seq was taken
+  std::chrono::nanoseconds new_solver_grace_;
+  int matched_seen_ = 0;                          // solution writers matched, as last seen
+  std::optional<Clock::time_point> more_matched_; // when more of them were seen matched than before
   NmpcClientCounters counters_;
   double last_wait_seconds_ = 0.0;
   double last_solver_seconds_ = 0.0;

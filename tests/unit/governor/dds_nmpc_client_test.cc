@@ -1,6 +1,6 @@
 // The governor's NMPC client over fake DDS endpoints: a solver its vendor reports not alive (as
 // after a cut link, before the vendor's liveliness comes back) is probed, and its answer is taken
-// as proof of life.
+// as proof of life; one that has just matched is waited for a grace before it counts as not alive.
 #include "services/governor/dds_nmpc_client.h"
 
 #include <gtest/gtest.h>
@@ -26,8 +26,8 @@ struct FakeSolver {
   std::optional<dds::NmpcSolution> held;
   std::chrono::milliseconds answer_after{0};
   bool hold_next = false;
+  bool silent = false;      // answers nothing (a frozen solver, or one that died before answering)
   bool vendor_says_alive = false;
-  bool vendor_reported_loss = true;  // while not alive: it was alive once and its liveliness was lost
   int matched = 1;          // solution writers matched
   int unmatched_looks = 0;  // the next status() calls that report none matched, whatever `matched` says
   int requests = 0;
@@ -52,7 +52,7 @@ class RequestWriter final : public dds::detail::WriterBackend {
     answer.map_version = request.map_version;
     std::lock_guard<std::mutex> lock(solver_->mutex);
     ++solver_->requests;
-    if (solver_->matched == 0) return;  // no solver to read it
+    if (solver_->matched == 0 || solver_->silent) return;  // no solver to read it, or none to answer
     if (solver_->hold_next) {
       solver_->held = answer;
       solver_->hold_next = false;
@@ -88,7 +88,6 @@ class SolutionReader final : public dds::detail::ReaderBackend {
     s.matched_writers = solver_->unmatched_looks > 0 ? 0 : solver_->matched;
     solver_->unmatched_looks = std::max(0, solver_->unmatched_looks - 1);
     s.alive_writers = solver_->vendor_says_alive && s.matched_writers > 0 ? 1 : 0;
-    s.liveliness_lost = !solver_->vendor_says_alive && solver_->vendor_reported_loss ? 1 : 0;
     return s;
   }
   bool wait_for_writers(int, std::chrono::nanoseconds) override { return true; }
@@ -116,24 +115,50 @@ class DdsNmpcClientTest : public ::testing::Test {
   FakeSolver solver_;
   dds::Writer<dds::NmpcRequest> requests_{std::make_unique<RequestWriter>(solver_)};
   dds::Reader<dds::NmpcSolution> solutions_{std::make_unique<SolutionReader>(solver_)};
-  DdsNmpcClient client_{model_, requests_, solutions_, "uav0", map_, [] { return std::uint64_t{1}; }};
+  // Its solvers matched long ago: no grace for one just matched.
+  DdsNmpcClient client_{model_, requests_, solutions_, "uav0", map_, [] { return std::uint64_t{1}; }, {}, 0ms};
+  // With the grace the governor uses.
+  DdsNmpcClient with_grace_{model_, requests_, solutions_, "uav0", map_, [] { return std::uint64_t{1}; }};
 };
+
+// Fast DDS reports a matched writer alive only once it has written or asserted its liveliness, so a
+// solver that has just matched is not alive by its word. It is waited for as a live one (seen: a
+// solver waiting for its map, probed for 2 ms a step, made the first 22 steps of a lockstep run fall
+// back).
+TEST_F(DdsNmpcClientTest, ASolverJustMatchedIsWaitedForBeforeItsVendorReportsItAlive) {
+  solver_.answer_after = 20ms;  // longer than the probe's window
+  const Reply reply = with_grace_.solve(request(1, 5000ms));
+  EXPECT_EQ(reply.reason, "did not converge");
+  EXPECT_EQ(with_grace_.counters().solver_not_alive, 0u);
+}
+
+// Matched, silent, and still not reported alive a grace after it matched: not waited for the
+// deadline; the next step only probes it.
+TEST_F(DdsNmpcClientTest, ASolverStillNotAliveAGraceAfterItMatchedIsNotWaitedForTheDeadline) {
+  solver_.silent = true;
+  const auto started = Clock::now();
+  const Reply reply = with_grace_.solve(request(1, 5000ms));
+  EXPECT_LT(Clock::now() - started, 3000ms);  // not the 5 s deadline (a bound no load reaches)
+  EXPECT_EQ(reply.reason, "the NMPC service went away (liveliness lost)");
+  EXPECT_EQ(with_grace_.solve(request(2, 5000ms)).reason, "the NMPC service is not alive (liveliness lost)");
+  EXPECT_EQ(with_grace_.counters().solver_not_alive, 2u);
+  EXPECT_EQ(with_grace_.counters().timeouts, 0u);
+}
+
+// A solver that matches after the last one was lost (a restart) gets the grace again.
+TEST_F(DdsNmpcClientTest, ASolverMatchingAfterALossIsWaitedFor) {
+  solver_.silent = true;
+  EXPECT_EQ(with_grace_.solve(request(1, 5000ms)).reason, "the NMPC service went away (liveliness lost)");
+  solver_.silent = false;
+  solver_.matched = 2;                 // the restarted one, beside the lost one not yet unmatched
+  solver_.answer_after = 20ms;
+  EXPECT_EQ(with_grace_.solve(request(2, 5000ms)).reason, "did not converge");
+  EXPECT_EQ(with_grace_.counters().solver_not_alive, 1u);
+}
 
 TEST_F(DdsNmpcClientTest, ASolverReportedAliveIsWaitedFor) {
   solver_.vendor_says_alive = true;
   solver_.answer_after = 20ms;
-  const Reply reply = client_.solve(request(1, 5000ms));
-  EXPECT_EQ(reply.reason, "did not converge");
-  EXPECT_EQ(client_.counters().solver_not_alive, 0u);
-}
-
-// Fast DDS reports a matched writer alive only once it has written or asserted its liveliness:
-// before its first answer a solver is matched, not alive, and was never lost. It is waited for as
-// a live one (seen: a solver still waiting for its map, probed for 2 ms, made the first 22 steps of
-// a lockstep run fall back).
-TEST_F(DdsNmpcClientTest, AMatchedSolverNeverReportedLostIsWaitedFor) {
-  solver_.vendor_reported_loss = false;
-  solver_.answer_after = 20ms;  // longer than the probe's window
   const Reply reply = client_.solve(request(1, 5000ms));
   EXPECT_EQ(reply.reason, "did not converge");
   EXPECT_EQ(client_.counters().solver_not_alive, 0u);
