@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sched.h>
+#include <time.h>
 #include <stdexcept>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -110,30 +111,23 @@ int ChildProcess::stop(std::chrono::milliseconds grace) {
 
 std::optional<CpuUse> read_cpu_use(pid_t pid) {
   namespace fs = std::filesystem;
-  const fs::path tasks = fs::path("/proc") / std::to_string(pid) / "task";
-  std::error_code error;
-  fs::directory_iterator thread(tasks, error);
-  if (error) return std::nullopt;
   CpuUse use;
-  int threads = 0;
-  for (; thread != fs::directory_iterator(); thread.increment(error)) {
-    if (error) return std::nullopt;
-    std::ifstream schedstat(thread->path() / "schedstat");
-    std::int64_t on_cpu_ns = 0;
-    if (!(schedstat >> on_cpu_ns)) continue;  // the thread ended meanwhile
-    std::ifstream status(thread->path() / "status");
-    std::int64_t switches = 0;
+  clockid_t clock = 0;
+  timespec on_cpu{};
+  if (pid <= 0 || clock_getcpuclockid(pid, &clock) != 0 || clock_gettime(clock, &on_cpu) != 0) return std::nullopt;
+  use.on_cpu_ns = static_cast<std::int64_t>(on_cpu.tv_sec) * 1'000'000'000 + on_cpu.tv_nsec;
+  std::error_code error;
+  fs::directory_iterator thread(fs::path("/proc") / std::to_string(pid) / "task", error);
+  for (; !error && thread != fs::directory_iterator(); thread.increment(error)) {
+    std::ifstream status(thread->path() / "status");  // gone if the thread ended meanwhile: not counted
     for (std::string key; status >> key;) {
       if (key == "voluntary_ctxt_switches:" || key == "nonvoluntary_ctxt_switches:") {
         std::int64_t n = 0;
-        if (status >> n) switches += n;
+        if (status >> n) use.context_switches += n;
       }
     }
-    use.on_cpu_ns += on_cpu_ns;
-    use.context_switches += switches;
-    ++threads;
   }
-  if (threads == 0) return std::nullopt;
+  if (error) return std::nullopt;
   return use;
 }
 

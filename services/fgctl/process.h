@@ -47,9 +47,9 @@ class ChildProcess {
 // are created. Children of ChildProcess get the class from before. False (errno set) when refused.
 bool enter_batch_scheduling();
 
-// A process's use of the CPU so far, summed over the threads it has now (a thread that already
-// ended is not counted): time on a CPU (/proc/PID/task/*/schedstat) and context switches,
-// voluntary and not (/proc/PID/task/*/status).
+// A process's use of the CPU so far: its time on a CPU, every thread's (its CPU-time clock), and
+// the context switches, voluntary and not, of the threads it has now (/proc/PID/task/*/status; a
+// thread that already ended is not counted).
 struct CpuUse {
   std::int64_t on_cpu_ns = 0;
   std::int64_t context_switches = 0;

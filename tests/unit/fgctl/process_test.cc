@@ -6,6 +6,7 @@
 #include <chrono>
 #include <sys/wait.h>
 #include <thread>
+#include <time.h>
 #include <unistd.h>
 
 namespace fg::fgctl {
@@ -23,18 +24,26 @@ TEST(ReadCpuUse, CountsTheCpuTimeAndTheContextSwitchesOfThisProcess) {
   EXPECT_GT(after->context_switches, before->context_switches);
 }
 
-TEST(ReadCpuUse, SumsOverThreads) {
+// Another thread's CPU time is in it, while the thread runs and after it ended.
+TEST(ReadCpuUse, CountsEveryThreadsCpuTime) {
   const auto before = read_cpu_use(getpid());
   ASSERT_TRUE(before.has_value());
-  std::int64_t with_thread = 0;
+  std::int64_t worker_ns = 0, while_working_ns = 0;
   std::thread worker([&] {
     volatile double sink = 0.0;
     for (int i = 0; i < 20'000'000; ++i) sink = sink + 1e-9 * i;
-    const auto during = read_cpu_use(getpid());  // this thread's time is in it while the thread lives
-    if (during) with_thread = during->on_cpu_ns;
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    worker_ns = static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+    if (const auto during = read_cpu_use(getpid())) while_working_ns = during->on_cpu_ns;
   });
   worker.join();
-  EXPECT_GT(with_thread, before->on_cpu_ns);
+  const auto after = read_cpu_use(getpid());
+  ASSERT_TRUE(after.has_value());
+  ASSERT_GT(worker_ns, 0);
+  // The main thread waits in join() meanwhile: what was added is mostly the worker's.
+  EXPECT_GE(while_working_ns - before->on_cpu_ns, worker_ns / 2);
+  EXPECT_GE(after->on_cpu_ns - before->on_cpu_ns, worker_ns / 2);
 }
 
 TEST(ReadCpuUse, IsEmptyForAProcessThatIsGone) {
