@@ -138,8 +138,7 @@ struct DdsRun {
   Variant variant;
   bool is_variant() const { return !variant.flags.empty(); }
   record::RunSummary summary;
-  std::vector<std::pair<std::string, double>> rss;  // per service
-  std::map<std::string, FlightUse> flight;           // per process, during the flight
+  Resources resources;  // of its processes
   int exit_code = -1;
 };
 
@@ -149,7 +148,7 @@ struct DdsRun {
 std::string cpu_table(const std::vector<DdsRun>& runs) {
   std::vector<const DdsRun*> lockstep_runs;
   for (const auto& r : runs)
-    if (!r.is_variant() && r.mode == "lockstep" && !r.flight.empty()) lockstep_runs.push_back(&r);
+    if (!r.is_variant() && r.mode == "lockstep" && !r.resources.flight.empty()) lockstep_runs.push_back(&r);
   if (lockstep_runs.empty()) return {};
   std::ostringstream cpu;
   cpu << "| process, during the flight |";
@@ -159,13 +158,13 @@ std::string cpu_table(const std::vector<DdsRun>& runs) {
   cpu << "\n";
   std::set<std::string> processes;
   for (const DdsRun* r : lockstep_runs)
-    for (const auto& [process, use] : r->flight) processes.insert(process);
+    for (const auto& [process, use] : r->resources.flight) processes.insert(process);
   std::vector<FlightUse> totals(lockstep_runs.size());
   for (const auto& process : processes) {
     cpu << "| " << (process == "fgctl" ? "fgctl (the recorder, the mission)" : process) << " |";
     for (std::size_t i = 0; i < lockstep_runs.size(); ++i) {
-      const auto use = lockstep_runs[i]->flight.find(process);
-      if (use == lockstep_runs[i]->flight.end()) {
+      const auto use = lockstep_runs[i]->resources.flight.find(process);
+      if (use == lockstep_runs[i]->resources.flight.end()) {
         cpu << " – | – |";
         continue;
       }
@@ -263,9 +262,7 @@ int bench_services(int argc, char** argv, int first) {
       throw std::runtime_error("fgctl run (" + mode + ", " + vendor + ") exited with " + std::to_string(r.exit_code) +
                                " (see " + dir + ".log)");
     r.summary = read_summary(dir + "/summary.json");
-    Resources resources = read_resources(dir + "/resources.json");
-    r.rss = std::move(resources.rss);
-    r.flight = std::move(resources.flight);
+    r.resources = read_resources(dir + "/resources.json");
     return r;
   };
   // The machine's speed drifts from minute to minute: the in-process loop and each vendor's
@@ -374,7 +371,7 @@ int bench_services(int argc, char** argv, int first) {
          << fixed(sim->peak_rss_mb / kServiceRssLimitMb, 2) << " |\n";
   double worst_rss = 0.0;
   for (const auto& r : runs)
-    for (const auto& [service, mb] : r.is_variant() ? decltype(r.rss){} : r.rss) {
+    for (const auto& [service, mb] : r.is_variant() ? decltype(r.resources.rss){} : r.resources.rss) {
       worst_rss = std::max(worst_rss, mb);
       memory << "| " << service << " (" << r.mode << ", " << r.vendor << ") | " << fixed(mb, 1) << " | "
              << fixed(mb / kServiceRssLimitMb, 2) << " |\n";
