@@ -17,9 +17,13 @@ up=$(awk -F'\t' '$1 == "link up" { print $3 }' "$out/events.tsv")
 # summary.json: the one "violations" key is the safety checker's total (the others are input_..., ...).
 violations=$(grep -o '"violations": *"[0-9]*"' "$out/summary.json" | grep -o '[0-9]\+' || echo missing)
 without_command=$(grep -o '[0-9]* steps without a command in time' "$out/logs/plant.log" | grep -o '^[0-9]*' || echo missing)
-# trajectory.csv: t is column 2, the command's source column 15 (nmpc | fallback | psc).
+# trajectory.csv: t is column 2, the command's source column 15 (nmpc | fallback | psc). The
+# harness's flight time (its clock started on the plant's log line, polled every 20 ms, and read
+# after `ip link set` returned) and the steps' simulated times differ by tens of ms: a step that
+# began up to 2 Ts before the recorded cut may be its first (seen: the 2 fallback steps before
+# degraded mode at t = 4.95 and 5.00 s, the cut recorded at 5.025 s).
 read -r fallback degraded nmpc_back <<< "$(awk -F, -v down="$down" -v up="$up" '
-  NR > 1 && $2 >= down && $2 <= up + 1 { fallback += $15 == "fallback"; degraded += $15 == "psc" }
+  NR > 1 && $2 >= down - 0.1 && $2 <= up + 1 { fallback += $15 == "fallback"; degraded += $15 == "psc" }
   NR > 1 && $2 >= up && $15 == "nmpc" && back == "" { back = $2 }
   END { printf "%d %d %s\n", fallback, degraded, back == "" ? "never" : back }' "$out/trajectory.csv")"
 echo "link down at t = $down s, up at $up s; fallback steps $fallback, degraded-mode steps $degraded;" \
@@ -36,7 +40,7 @@ else
 fi
 if [ "$fail" -ne 0 ]; then  # what the governor did from the cut on, for a log that keeps only this
   echo "steps from the cut on (count, first t, command source, decision):"
-  awk -F, -v down="$down" 'NR > 1 && $2 >= down - 0.1 { printf "%s %s %s\n", $2, $15, $16 }' "$out/trajectory.csv" |
+  awk -F, -v down="$down" 'NR > 1 && $2 >= down - 0.2 { printf "%s %s %s\n", $2, $15, $16 }' "$out/trajectory.csv" |
     uniq -f 1 -c | head -n 40
   tail -n 3 "$out"/logs/governor.log "$out"/logs/nmpc.log
 fi

@@ -200,7 +200,11 @@ TEST_P(LockstepGovernorAway, PlantStepsOnUnderTheFailsafeAndTakesCommandsAgain) 
   ASSERT_NE(first_failsafe, sources.end()) << "no step under the failsafe";
   EXPECT_GE(first_failsafe - sources.begin(), 19);  // not before the governor went, at t = 1 s
   const auto last_failsafe = std::find(sources.rbegin(), sources.rend(), "failsafe").base();
-  EXPECT_GE(last_failsafe - first_failsafe, 10);  // the governor's 1 s away and its start, 100 ms a step
+  // The governor is away 1 s of wall-clock time and then starts, at 100 ms a failsafe step: about
+  // 10 steps, 9 when the restarted governor answers within the step its absence ends in (4 of 8
+  // runs of 4abb6e0; a CI failed on it). At least half of them: the failsafe carried the plant
+  // through the absence, not through one late command.
+  EXPECT_GE(last_failsafe - first_failsafe, 5);
   EXPECT_LT(last_failsafe - sources.begin(), 110) << "the governor's commands never came back";
   EXPECT_EQ(std::count(last_failsafe, sources.end(), "failsafe"), 0);
   EXPECT_EQ(read_summary(dir).safety().violations(), 0);
