@@ -67,13 +67,9 @@ record::RunSummary read_summary(const std::string& path) {
 // resources.json of `fgctl run`: {"service": {"peak_rss_mb": x, "exit_code": c, and of a completed
 // run "flight_cpu_ms_per_step": y, "flight_context_switches_per_step": z}, ..., "fgctl": {flight
 // fields only}}.
-struct FlightUse {
-  double cpu_ms = 0.0;           // per step
-  double context_switches = 0.0;  // per step
-};
 struct Resources {
   std::vector<std::pair<std::string, double>> rss;  // peak RSS [MB] of each service
-  std::map<std::string, FlightUse> flight;          // of each process (fgctl: the recorder and the mission)
+  std::map<std::string, CpuUsePerStep> flight;      // of each process (fgctl: the recorder and the mission)
 };
 Resources read_resources(const std::string& path) {
   google::protobuf::Struct resources;
@@ -159,7 +155,7 @@ std::string cpu_table(const std::vector<DdsRun>& runs) {
   std::set<std::string> processes;
   for (const DdsRun* r : lockstep_runs)
     for (const auto& [process, use] : r->resources.flight) processes.insert(process);
-  std::vector<FlightUse> totals(lockstep_runs.size());
+  std::vector<CpuUsePerStep> totals(lockstep_runs.size());
   for (const auto& process : processes) {
     cpu << "| " << (process == "fgctl" ? "fgctl (the recorder, the mission)" : process) << " |";
     for (std::size_t i = 0; i < lockstep_runs.size(); ++i) {

@@ -57,4 +57,11 @@ struct CpuUse {
 // nullopt when the process is gone or /proc does not tell.
 std::optional<CpuUse> read_cpu_use(pid_t pid);
 
+// A process's CPU use per step of a flight, as `fgctl run` records it in resources.json
+// (flight_cpu_ms_per_step, flight_context_switches_per_step) and `fgctl bench services` reads it.
+struct CpuUsePerStep {
+  double cpu_ms = 0.0;
+  double context_switches = 0.0;
+};
+
 }  // namespace fg::fgctl

@@ -68,11 +68,6 @@ dds::Vendor vendor_option(const cli::Args& args, const std::string& name, dds::V
 // the last one is, over the steps between. A service restarted in between (a new pid) is left out.
 class FlightCpu {
  public:
-  struct PerStep {
-    double cpu_ms = 0.0;
-    double context_switches = 0.0;
-  };
-
   bool begun() const { return from_step_ >= 0; }
   bool ended() const { return to_step_ >= 0; }
   void begin(std::int64_t step, const std::vector<std::unique_ptr<ChildProcess>>& children) {
@@ -84,12 +79,12 @@ class FlightCpu {
     at_end_ = read_all(children);
   }
   // Of the process `name` (a service, or "fgctl": the recorder and the mission).
-  std::optional<PerStep> per_step(const std::string& name) const {
+  std::optional<CpuUsePerStep> per_step(const std::string& name) const {
     const auto a = at_begin_.find(name), b = at_end_.find(name);
     if (!ended() || to_step_ <= from_step_ || a == at_begin_.end() || b == at_end_.end() || a->second.pid != b->second.pid)
       return std::nullopt;
     const double steps = static_cast<double>(to_step_ - from_step_);
-    return PerStep{1e-6 * static_cast<double>(b->second.use.on_cpu_ns - a->second.use.on_cpu_ns) / steps,
+    return CpuUsePerStep{1e-6 * static_cast<double>(b->second.use.on_cpu_ns - a->second.use.on_cpu_ns) / steps,
                    static_cast<double>(b->second.use.context_switches - a->second.use.context_switches) / steps};
   }
   std::int64_t steps() const { return ended() ? to_step_ - from_step_ : 0; }
