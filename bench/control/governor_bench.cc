@@ -51,7 +51,7 @@ BENCHMARK(BM_Dsm)->Arg(15)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
 void BM_NavigationField(benchmark::State& state) {
   const World w(static_cast<int>(state.range(0)));
-  const fg::control::NavigationField nf(w.scenario.governor);
+  fg::control::NavigationField nf(w.scenario.governor);
   const Eigen::Vector3d v(2.0, -0.4, 0.0), r(9.0, 0.0, 0.0);  // within ζ of the obstacle at [3, 0.1]
   for (auto _ : state) benchmark::DoNotOptimize(nf.evaluate(v, r, w.map).total());
 }

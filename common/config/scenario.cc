@@ -320,7 +320,11 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   g.nf_influence = t.nf_influence();
   g.nf_static_margin = t.nf_static_margin();
   g.nf_circulation = t.nf_circulation();
-  g.nf_worst_case_obstacle = t.nf_mode() == WORST_CASE_OBSTACLE;
+  switch (t.nf_mode()) {
+    case WORST_CASE_OBSTACLE: g.nf_mode = control::NavigationFieldMode::kWorstCase; break;
+    case SUM_OVER_OBSTACLES: g.nf_mode = control::NavigationFieldMode::kSummed; break;
+    case COMMITTED_SIDE: g.nf_mode = control::NavigationFieldMode::kCommittedSide; break;
+  }
   g.static_box_margin_fraction = t.static_box_margin_fraction();
   out.nmpc.horizon = t.horizon();
   out.nmpc.sqp_max_iterations = t.sqp_max_iterations();

@@ -3,10 +3,8 @@
 // prediction from the current state (Algorithm 1 with the PSC in place of the NMPC, N = 0), with the
 // same κ adaptation; the saturated PSC (29) is the controller.
 #include "common/control/controller.h"
-#include "common/control/governor/admissibility.h"
 #include "common/control/governor/dynamic_safety_margin.h"
-#include "common/control/governor/navigation_field.h"
-#include "common/control/governor/reference_update.h"
+#include "common/control/governor/reference_steering.h"
 #include "common/control/terminal_law.h"
 
 #include <chrono>
@@ -21,14 +19,14 @@ class ErgPsc final : public Controller<Model> {
   using Reference = typename Model::Reference;
 
   ErgPsc(const TerminalLaw<Model>& law, const geometry::ObstacleMap& map, const GovernorTuning& tuning)
-      : law_(&law), map_(&map), tuning_(tuning), schedule_(tuning), dsm_(law, map, tuning),
-        field_(tuning), admissible_(law.model(), map, tuning) {}
+      : law_(&law), schedule_(tuning), dsm_(law, map, tuning), steering_(law.model(), map, tuning) {}
 
   void reset(const State& x0) override {
     const auto& plant = law_->model().continuous();
     v_ = plant.reference_position(plant.reference_of_state(x0));  // line 2: v(−1) = m_x⁻¹(x(0))
     kappa_ = schedule_.initial;                                   // line 8
     first_ = true;
+    steering_.reset();
   }
 
   Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
@@ -45,9 +43,7 @@ class ErgPsc final : public Controller<Model> {
     } else {
       record.dsm = dsm_.evaluate(x, to_reference(v_));                        // line 10 (from x(k))
       const double dsm_plus = std::max(record.dsm.value, 0.0);
-      const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();      // line 11
-      const ReferenceGuess guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,
-                                                   [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+      const ReferenceGuess guess = steering_.guess(v_, r, dsm_plus, kappa_);  // lines 11-18
       record.static_iterations = guess.iterations;
       if (!guess.admissible) {  // lines 36-40: κ was already reduced in the loop
         kappa_ = guess.kappa;
@@ -84,12 +80,9 @@ class ErgPsc final : public Controller<Model> {
   Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
 
   const TerminalLaw<Model>* law_;
-  const geometry::ObstacleMap* map_;
-  GovernorTuning tuning_;
   KappaSchedule schedule_;
   DynamicSafetyMargin<Model> dsm_;
-  NavigationField field_;
-  StaticAdmissibility<Model> admissible_;
+  ReferenceSteering<Model> steering_;
   Eigen::Vector3d v_ = Eigen::Vector3d::Zero();
   double kappa_ = 1.0;
   bool first_ = true;

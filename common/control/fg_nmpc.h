@@ -7,10 +7,8 @@
 // backup ξ becomes the PSC rollout; each step still asks the NMPC (warm-started from that rollout),
 // whose first solution passing line 23 hands control back.
 #include "common/control/controller.h"
-#include "common/control/governor/admissibility.h"
 #include "common/control/governor/dynamic_safety_margin.h"
-#include "common/control/governor/navigation_field.h"
-#include "common/control/governor/reference_update.h"
+#include "common/control/governor/reference_steering.h"
 #include "common/control/governor/trajectory_bounds.h"
 #include "common/control/nmpc/nmpc_client.h"
 #include "common/control/terminal_law.h"
@@ -49,8 +47,8 @@ class FgNmpc final : public Controller<Model> {
   // `budget`: the NMPC deadline measured from the request (infinite by default: lockstep).
   FgNmpc(const TerminalLaw<Model>& law, const geometry::ObstacleMap& map, const GovernorTuning& tuning,
          nmpc::NmpcClient<Model>& client, int horizon, Clock::duration budget = Clock::duration::max())
-      : law_(&law), map_(&map), tuning_(tuning), schedule_(tuning), dsm_(law, map, tuning), field_(tuning),
-        admissible_(law.model(), map, tuning), client_(&client), horizon_(horizon), budget_(budget) {}
+      : law_(&law), schedule_(tuning), dsm_(law, map, tuning), steering_(law.model(), map, tuning),
+        client_(&client), horizon_(horizon), budget_(budget) {}
 
   // Degraded mode after `failures` consecutive solver failures (0: never, the paper's Algorithm 1).
   void enable_degraded_mode(int failures) { degraded_after_ = failures; }
@@ -62,6 +60,7 @@ class FgNmpc final : public Controller<Model> {
     const auto& plant = law_->model().continuous();
     v_ = plant.reference_position(plant.reference_of_state(x0));  // line 2
     kappa_ = schedule_.initial;
+    steering_.reset();
   }
 
   Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
@@ -88,9 +87,7 @@ class FgNmpc final : public Controller<Model> {
       out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));    // line 4
     } else if (degraded(x, record)) {
       p.branch = Branch::kDegraded;
-      const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();      // line 11, Δ⁺ = Δ(x(k), v(k−1))
-      p.guess = guess_reference(v_, r, record.dsm.value, rho, kappa_, tuning_, schedule_,  // lines 12-18
-                                [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+      p.guess = steering_.guess(v_, r, record.dsm.value, kappa_);  // lines 11-18, Δ⁺ = Δ(x(k), v(k−1))
       record.static_iterations = p.guess.iterations;
       p.v = p.guess.admissible ? p.guess.v : v_;
       const Reference v = to_reference(p.v);
@@ -99,9 +96,7 @@ class FgNmpc final : public Controller<Model> {
       p.branch = Branch::kNominal;
       record.dsm = dsm_.evaluate(trajectory_.states.back(), to_reference(v_));  // line 10: Δ(ξ(N|k), v(k−1))
       const double dsm_plus = std::max(record.dsm.value, 0.0);
-      const Eigen::Vector3d rho = field_.evaluate(v_, r, *map_).total();       // line 11
-      p.guess = guess_reference(v_, r, dsm_plus, rho, kappa_, tuning_, schedule_,  // lines 12-18
-                                [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); });
+      p.guess = steering_.guess(v_, r, dsm_plus, kappa_);  // lines 11-18
       record.static_iterations = p.guess.iterations;
       kappa_ = p.guess.kappa;
       if (p.guess.admissible) {  // line 19
@@ -322,12 +317,9 @@ class FgNmpc final : public Controller<Model> {
   }
 
   const TerminalLaw<Model>* law_;
-  const geometry::ObstacleMap* map_;
-  GovernorTuning tuning_;
   KappaSchedule schedule_;
   DynamicSafetyMargin<Model> dsm_;
-  NavigationField field_;
-  StaticAdmissibility<Model> admissible_;
+  ReferenceSteering<Model> steering_;
   nmpc::NmpcClient<Model>* client_;
   int horizon_;
   Clock::duration budget_;

@@ -4,6 +4,13 @@
 
 namespace fg::control {
 
+// Which navigation field (23) moves v.
+enum class NavigationFieldMode {
+  kSummed,         // (24): repulsion and circulation summed over the obstacles within ζ
+  kWorstCase,      // (25): only the worst-case obstacle j*
+  kCommittedSide,  // beyond the paper (navigation_field.h): a way round chosen once and kept
+};
+
 struct CostTuning {
   std::vector<double> state_weights{200, 200, 20, 0, 0, 0};  // Q = diag(...) of (28), (31)
   std::vector<double> input_weights{2, 20};                  // R = diag(...)
@@ -36,7 +43,7 @@ struct GovernorTuning {
   double nf_influence = 0.75;  // ζ [m]
   double nf_static_margin = 0.07;  // δ_o [m]: also the obstacle part of V_δ (4)
   double nf_circulation = 0.2;     // |α|; its sign is chosen per obstacle
-  bool nf_worst_case_obstacle = true;  // (25); false sums over obstacles (24)
+  NavigationFieldMode nf_mode = NavigationFieldMode::kCommittedSide;
   // V_δ (4) for box-constrained outputs: m_y(v) inside the boxes shrunk about their centre by δ.
   double static_box_margin_fraction = 0.07;
 };

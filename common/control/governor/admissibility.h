@@ -7,7 +7,10 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace fg::control {
 
@@ -48,10 +51,62 @@ class StaticAdmissibility {
   Reference closest_admissible(const Reference& r, int max_iterations = 100) const {
     const auto& plant = model_->continuous();
     const Eigen::Vector3d target = plant.reference_position(r);
-    Eigen::Vector3d p = target;
+    return plant.reference_from_position(project_to_level(target, target, max_iterations));
+  }
+
+  // Beyond the paper: r* as a set. Where r sits on a symmetry of the obstacles (the centre of a box
+  // or a circle, midway between two), several points of R_δ are equally close to r and the
+  // projection above picks one by the accident of a gradient. Here the projection starts from r and
+  // from points just off r all round it and toward `toward`; every result within `tie_tolerance` [m]
+  // of the closest is kept (duplicates merged), the one nearest to `toward` first: the one a vehicle
+  // whose auxiliary reference is at `toward` reaches.
+  static constexpr double kTieTolerance = 1e-3;
+  std::vector<Reference> closest_admissible_set(const Reference& r, const Reference& toward,
+                                                double tie_tolerance = kTieTolerance) const {
+    const auto& plant = model_->continuous();
+    const Eigen::Vector3d target = plant.reference_position(r);
+    const Eigen::Vector3d near = plant.reference_position(toward);
+    if (map_->min_distance(target) >= obstacle_clearance_) return {r};
+    std::vector<Eigen::Vector3d> starts{target};
+    constexpr double kOffset = 1e-4;
+    constexpr int kDirections = 16;
+    if ((near - target).norm() > 1e-12) starts.push_back(target + kOffset * (near - target).normalized());
+    for (int i = 0; i < kDirections; ++i) {
+      const double angle = 2.0 * M_PI * i / kDirections;
+      starts.push_back(target + kOffset * Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0));
+    }
+    std::vector<Eigen::Vector3d> found;
+    double closest = std::numeric_limits<double>::infinity();
+    for (const auto& start : starts) {
+      const Eigen::Vector3d p = project_to_level(target, start, 100);
+      if (!p.allFinite() || map_->min_distance(p) < obstacle_clearance_) continue;
+      found.push_back(p);
+      closest = std::min(closest, (p - target).norm());
+    }
+    if (found.empty()) return {closest_admissible(r)};
+    std::vector<Eigen::Vector3d> tied;
+    for (const auto& p : found) {
+      if ((p - target).norm() > closest + tie_tolerance) continue;
+      if (std::none_of(tied.begin(), tied.end(), [&](const Eigen::Vector3d& q) { return (q - p).norm() < 1e-6; }))
+        tied.push_back(p);
+    }
+    std::stable_sort(tied.begin(), tied.end(), [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return (a - near).norm() < (b - near).norm();
+    });
+    std::vector<Reference> out;
+    for (const auto& p : tied) out.push_back(plant.reference_from_position(p));
+    return out;
+  }
+
+  double obstacle_clearance() const { return obstacle_clearance_; }
+
+ private:
+  // The fixed point of the projection of `target` onto the level C = δ_o, iterated from `start`.
+  Eigen::Vector3d project_to_level(const Eigen::Vector3d& target, const Eigen::Vector3d& start, int max_iterations) const {
+    Eigen::Vector3d p = start;
     for (int it = 0; it < max_iterations; ++it) {
       const auto nearest = map_->nearest(p);
-      if (nearest.obstacle < 0 || (it == 0 && nearest.distance >= obstacle_clearance_)) break;  // r ∈ R_δ
+      if (nearest.obstacle < 0 || (it == 0 && nearest.distance >= obstacle_clearance_)) break;  // p ∈ R_δ
       // Projection of r onto the tangent plane of the level C = δ_o at p: drops the part of p − r
       // along the level set (the optimality condition of min ‖p − r‖ s.t. C(p) = δ_o), and a Newton
       // step onto the level. Penetration gradients of the signed path are approximate; the
@@ -65,12 +120,9 @@ class StaticAdmissibility {
     }
     for (int it = 0; it < 10 && map_->min_distance(p) < obstacle_clearance_; ++it)  // end on the admissible side
       p += 1e-12 * (1 << it) * map_->nearest(p).gradient;
-    return plant.reference_from_position(p);
+    return p;
   }
 
-  double obstacle_clearance() const { return obstacle_clearance_; }
-
- private:
   const Model* model_;
   const geometry::ObstacleMap* map_;
   double box_fraction_;

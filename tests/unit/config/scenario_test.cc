@@ -51,7 +51,7 @@ TEST(Scenario, DefaultsAreThePapers) {
   EXPECT_DOUBLE_EQ(s.governor.nf_influence, 0.75);
   EXPECT_DOUBLE_EQ(s.governor.nf_static_margin, 0.07);
   EXPECT_DOUBLE_EQ(s.governor.nf_circulation, 0.2);
-  EXPECT_TRUE(s.governor.nf_worst_case_obstacle);
+  EXPECT_EQ(s.governor.nf_mode, control::NavigationFieldMode::kCommittedSide);
   EXPECT_DOUBLE_EQ(s.governor.sample_time, 0.05);
   ASSERT_EQ(s.obstacles.size(), 1u);
   EXPECT_EQ(s.targets.size(), 1u);

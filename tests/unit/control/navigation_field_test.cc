@@ -13,9 +13,10 @@ const double kR = 0.375;
 
 TEST(NavigationField, AttractionAloneAwayFromObstacles) {
   GovernorTuning t;
+  t.nf_mode = NavigationFieldMode::kWorstCase;  // the paper's (25)
   geometry::ObstacleMap map(kR);
   map.add(geometry::ObstacleSpec::circle({10.0, 10.0}, 0.5));
-  const NavigationField nf(t);
+  NavigationField nf(t);
   const auto far = nf.evaluate({0, 0, 0}, {3, 4, 0}, map);
   EXPECT_LT((far.total() - Eigen::Vector3d(0.6, 0.8, 0)).norm(), 1e-12);  // (24a): unit, towards r
   EXPECT_EQ(far.worst_obstacle, -1);
@@ -25,9 +26,10 @@ TEST(NavigationField, AttractionAloneAwayFromObstacles) {
 
 TEST(NavigationField, RepulsionBalancesAttractionAtTheStaticMargin) {
   GovernorTuning t;
+  t.nf_mode = NavigationFieldMode::kWorstCase;  // the paper's (25)
   geometry::ObstacleMap map(kR);
   map.add(geometry::ObstacleSpec::circle({0.0, 0.0}, 1.0));
-  const NavigationField nf(t);
+  NavigationField nf(t);
   // v at clearance δ on the left of the obstacle, r straight behind it (a saddle of (24a)+(24b)).
   const Eigen::Vector3d v(-(1.0 + kR + t.nf_static_margin), 0.0, 0.0);
   const auto p = nf.evaluate(v, {5, 0, 0}, map);
@@ -39,9 +41,10 @@ TEST(NavigationField, RepulsionBalancesAttractionAtTheStaticMargin) {
 
 TEST(NavigationField, CirculationFollowsTheNetFieldsSide) {
   GovernorTuning t;
+  t.nf_mode = NavigationFieldMode::kWorstCase;  // the paper's (25)
   geometry::ObstacleMap map(kR);
   map.add(geometry::ObstacleSpec::circle({0.0, 0.0}, 1.0));
-  const NavigationField nf(t);
+  NavigationField nf(t);
   const Eigen::Vector3d v(-1.6, 0.0, 0.0);
   for (double ry : {-3.0, -0.5, 0.5, 3.0}) {
     const auto p = nf.evaluate(v, {5, ry, 0}, map);
@@ -57,18 +60,19 @@ TEST(NavigationField, CirculationFollowsTheNetFieldsSide) {
 
 TEST(NavigationField, WorstCaseUsesOnlyTheNearestObstacleAndSumUsesAll) {
   GovernorTuning t;
+  t.nf_mode = NavigationFieldMode::kWorstCase;  // the paper's (25)
   geometry::ObstacleMap map(kR);
   map.add(geometry::ObstacleSpec::circle({0.0, 2.0}, 1.0));
   map.add(geometry::ObstacleSpec::circle({2.2, 0.0}, 1.0));
   const Eigen::Vector3d v(0.0, 0.5, 0.0);  // clearance 0.125 to the first, 0.825 to the second
-  const NavigationField worst(t);
+  NavigationField worst(t);
   const auto pw = worst.evaluate(v, {-5, 0, 0}, map);
   EXPECT_EQ(pw.worst_obstacle, 0);
   EXPECT_LT(std::abs(pw.repulsion.x()), 1e-12);  // only the first obstacle's (vertical) gradient
   EXPECT_LT(pw.repulsion.y(), 0.0);
-  t.nf_worst_case_obstacle = false;
+  t.nf_mode = NavigationFieldMode::kSummed;
   t.nf_influence = 1.0;
-  const NavigationField summed(t);
+  NavigationField summed(t);
   const auto ps = summed.evaluate(v, {-5, 0, 0}, map);
   EXPECT_LT(ps.repulsion.x(), 0.0);  // the second obstacle pushes too
 }
