@@ -79,6 +79,14 @@ class Controller {
     (void)record;
     throw std::logic_error("Controller::finish without a request from begin()");
   }
+
+  // Where the map is what a sensor has seen: the ball of `radius` about `centre` it has seen all of
+  // (DynamicSafetyMargin::set_known_region), for the steps from now on; radius <= 0: the whole map is
+  // known. A controller without a safety margin ignores it.
+  virtual void set_known_region(const Eigen::Vector3d& centre, double radius) {
+    (void)centre;
+    (void)radius;
+  }
 };
 
 }  // namespace fg::control

@@ -29,6 +29,8 @@ class ErgPsc final : public Controller<Model> {
     steering_.reset();
   }
 
+  void set_known_region(const Eigen::Vector3d& centre, double radius) override { dsm_.set_known_region(centre, radius); }
+
   Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();

@@ -50,6 +50,8 @@ class FgNmpc final : public Controller<Model> {
       : law_(&law), schedule_(tuning), dsm_(law, map, tuning), steering_(law.model(), map, tuning),
         client_(&client), horizon_(horizon), budget_(budget) {}
 
+  void set_known_region(const Eigen::Vector3d& centre, double radius) override { dsm_.set_known_region(centre, radius); }
+
   // Degraded mode after `failures` consecutive solver failures (0: never, the paper's Algorithm 1).
   void enable_degraded_mode(int failures) { degraded_after_ = failures; }
 
@@ -151,6 +153,15 @@ class FgNmpc final : public Controller<Model> {
     return *margin >= kBetweenNodesTolerance;
   }
 
+  // Beyond the paper, with line 23: the NMPC's nodes ξ(1..N|k) inside the known region, which the
+  // DSM checks from ξᶜ(N|k+1) on (no region: always).
+  bool inside_known_region(const Trajectory<Model>& solution) const {
+    if (!dsm_.has_known_region()) return true;
+    const auto& plant = law_->model().continuous();
+    return std::all_of(solution.states.begin() + 1, solution.states.end(),
+                       [&](const State& s) { return dsm_.region_margin(plant.position(s)) >= 0.0; });
+  }
+
   // Whether this step runs in the degraded mode: enough consecutive failures, and the PSC from x(k)
   // under v(k−1) proven safe (record.dsm = Δ(x(k), v(k−1)) >= 0); until then the POSS backup flies.
   bool degraded(const State& x, StepRecord& record) {
@@ -167,7 +178,7 @@ class FgNmpc final : public Controller<Model> {
     record.dsm_candidate = dsm_.evaluate(candidate->states.back(), v);  // line 23
     record.candidate_evaluated = true;
     const bool inside = inside_between_nodes(solution, *candidate, between_nodes);
-    return record.dsm_candidate.value >= 0.0 && inside;
+    return record.dsm_candidate.value >= 0.0 && inside && inside_known_region(solution);
   }
 
   // Which part of Algorithm 1 a step between begin() and finish() is in.
@@ -220,8 +231,10 @@ class FgNmpc final : public Controller<Model> {
       record.decision = Decision::kDynamicCheckFailed;
       record.reason = record.dsm_candidate.value < 0.0
                           ? "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0"
-                          : "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
-                                " to a state bound < " + std::to_string(kBetweenNodesTolerance);
+                      : between_nodes < kBetweenNodesTolerance
+                          ? "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
+                                " to a state bound < " + std::to_string(kBetweenNodesTolerance)
+                          : "candidate xi leaves the known region";
     } else {
       record.decision = Decision::kSolverFailed;
       record.reason = reply.reason;

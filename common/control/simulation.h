@@ -52,6 +52,9 @@ struct SimulationOptions {
   double duration = 0.0;
   int plant_substeps = 20;
   std::function<void(int k, int steps)> progress;  // called now and then; may be empty
+  // Called with the vehicle's position before each control step (a sensor updating the map the
+  // controller knows); may be empty.
+  std::function<void(const Eigen::Vector3d& position)> sense;
 };
 
 // Checks states and inputs against the constraints of (27) on the ground-truth map, one sample at a
@@ -150,6 +153,7 @@ SimulationResult<Model> simulate(const typename Model::Plant& plant, Controller<
     step.k = k;
     step.t = t;
     step.x = x;
+    if (options.sense) options.sense(plant.position(x));
     step.u = controller.step(k, x, targets.empty() ? plant.position(x0) : targets[target].r, step.record);
     checker.applied(step.u);
     out.steps.push_back(step);

@@ -2,6 +2,7 @@
 
 #include "common/control/erg_psc.h"
 #include "common/control/fg_nmpc.h"
+#include "common/geometry/sensed_world.h"
 #include "common/record/run_outputs.h"
 
 #include <memory>
@@ -26,11 +27,15 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
 
   const services::ControlStack stack(scenario, run_horizon);
   const geometry::ObstacleMap truth = scenario.make_map();
-  control::nmpc::InProcessNmpcClient<Model> client(stack.ocp, stack.sqp, truth);
+  // What the controllers know: the truth, or with a sensing radius what the vehicle has come near.
+  geometry::SensedWorld sensed(truth, scenario.sensing_radius);
+  sensed.sense(stack.plant.position(scenario.initial_state));
+  geometry::ObstacleMap known = sensed.known_map();
+  control::nmpc::InProcessNmpcClient<Model> client(stack.ocp, stack.sqp, known);
   std::unique_ptr<control::Controller<Model>> law;
-  if (controller == "erg-psc") law = std::make_unique<control::ErgPsc<Model>>(stack.law, truth, scenario.governor);
+  if (controller == "erg-psc") law = std::make_unique<control::ErgPsc<Model>>(stack.law, known, scenario.governor);
   else if (controller == "fg-nmpc")
-    law = std::make_unique<control::FgNmpc<Model>>(stack.law, truth, scenario.governor, client, run_horizon);
+    law = std::make_unique<control::FgNmpc<Model>>(stack.law, known, scenario.governor, client, run_horizon);
   else law = std::make_unique<control::UngovernedNmpc<Model>>(stack.law, client, run_horizon);
 
   std::vector<control::TimedTarget> targets;
@@ -40,6 +45,11 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
   options.duration = scenario.duration;
   options.plant_substeps = scenario.plant_substeps;
   options.progress = progress;
+  if (scenario.sensing_radius > 0.0)
+    options.sense = [&](const Eigen::Vector3d& position) {
+      if (sensed.sense(position)) known = sensed.known_map();
+      law->set_known_region(position, scenario.sensing_radius);  // sensed here, just now
+    };
   InProcessRun run;
   run.result = control::simulate<Model>(stack.plant, *law, truth, scenario.initial_state, targets, options);
   run.summary = record::summarize<Model>(scenario, run.result, stack.model, truth, controller, run_horizon, "in-process");

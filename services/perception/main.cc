@@ -4,6 +4,7 @@
 // it publishes the true clearance on the ground truth (fg/safety/clearance). Map versions start from
 // the monotonic clock, so that a restarted perception's maps are newer than its predecessor's.
 // --late-map S (fault injection, off by default) publishes every map version S seconds late.
+#include "common/geometry/sensed_world.h"
 #include "services/common/control_stack.h"
 #include "services/common/convert.h"
 #include "services/common/runtime.h"
@@ -42,9 +43,7 @@ int perception_main(int argc, char** argv) {
   auto safety = p.writer<dds::SafetyStatus>(dds::topics::kSafety, dds::QosProfile::kReliableLog, writer_options());
   auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {}, {c.vehicle_id});
 
-  // The known map keeps the ground truth's order, so that distances, and so the controllers'
-  // arithmetic, match a run that knew everything from the start.
-  std::vector<bool> known(static_cast<std::size_t>(truth.size()), sensing_radius == 0.0);
+  geometry::SensedWorld sensed(truth, sensing_radius);
   std::uint64_t version = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
   struct Pending {
@@ -59,26 +58,12 @@ int perception_main(int argc, char** argv) {
     }
   };
   auto publish_map = [&] {
-    geometry::ObstacleMap map(truth.vehicle_radius());
-    std::vector<std::uint32_t> ids;
-    for (int i = 0; i < truth.size(); ++i)
-      if (known[static_cast<std::size_t>(i)]) {
-        map.add(truth.spec(i));
-        ids.push_back(static_cast<std::uint32_t>(i));
-      }
-    pending.push_back({std::chrono::steady_clock::now() + lateness, to_message(map, ids, c.vehicle_id, ++version)});
+    const geometry::ObstacleMap map = sensed.known_map();
+    pending.push_back({std::chrono::steady_clock::now() + lateness, to_message(map, sensed.known_ids(), c.vehicle_id, ++version)});
     publish_due();
     FG_LOG_INFO("map v%llu: %d of %d obstacles", static_cast<unsigned long long>(version), map.size(), truth.size());
   };
-  auto sense = [&](const Model::State& x) {
-    bool grew = false;
-    for (int i = 0; i < truth.size(); ++i) {
-      const auto index = static_cast<std::size_t>(i);
-      if (!known[index] && truth.distance(i, plant.position(x)).distance <= sensing_radius) known[index] = grew = true;
-    }
-    return grew;
-  };
-  sense(s.initial_state);
+  sensed.sense(plant.position(s.initial_state));
   publish_map();
   const auto lower = plant.input_lower(), upper = plant.input_upper();
   while (!stop_requested()) {
@@ -94,7 +79,7 @@ int perception_main(int argc, char** argv) {
       FG_LOG_WARN("state %lld rejected: %s", static_cast<long long>(state.seq), e.what());
       continue;
     }
-    if (sensing_radius > 0.0 && sense(x)) publish_map();
+    if (sensing_radius > 0.0 && sensed.sense(plant.position(x))) publish_map();
     dds::SafetyStatus status;
     status.vehicle_id = c.vehicle_id;
     status.seq = state.seq;

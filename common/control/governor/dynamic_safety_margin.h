@@ -4,6 +4,14 @@
 // energy margin (21e) against E_max(v), the largest level set of E around x̄_v inside the locally
 // linearised constraints (closed form, [23, (S10)]). Beyond the paper, the state bounds are checked
 // between the samples too (inter_sample.h): the plant flies the whole interval, not its ends.
+//
+// Beyond the paper, a known region: where the map is what a sensor of radius ρ has seen, Assumption 6
+// asks that obstacles appear only at the boundary of an invariant sensing region, which a fast
+// vehicle with a short sensor breaks (seen: Fig. 3 with ρ = 2.5 m flew into obstacles discovered too
+// late, with the paper's field as with ours). set_known_region(c, ρ) makes the ball around the
+// position c where the map was sensed one more constraint of Y, in (21d) and in E_max (21e): an
+// obstacle not in the map then lies farther than ρ + R_UAV from c, so no prediction that passed the
+// check can meet it, now or when it is discovered later.
 #include "common/control/governor/inter_sample.h"
 #include "common/control/terminal_law.h"
 #include "common/control/tuning.h"
@@ -25,6 +33,7 @@ struct DsmParts {
   std::vector<double> inputs;     // per input: scaled margin to its bounds over the prediction
   std::vector<double> states;     // per state bound of the model
   double obstacles = 0.0;         // scaled clearance minus robustness margin
+  double known_region = 0.0;      // scaled margin to the known region's boundary (+inf without one)
   double energy = 0.0;            // E(x(N_FG|k), v)
   double energy_max = 0.0;        // E_max(v)
   int critical_step = 0;          // prediction step i of the smallest Δ_traj term
@@ -55,6 +64,18 @@ class DynamicSafetyMargin {
     position_metric_max_ = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(position_metric_).eigenvalues().maxCoeff();
   }
 
+  // The known region (see above): a ball of `radius` about `centre`; a radius <= 0 removes it.
+  void set_known_region(const Eigen::Vector3d& centre, double radius) {
+    region_centre_ = centre;
+    region_radius_ = radius;
+  }
+  bool has_known_region() const { return region_radius_ > 0.0; }
+  // The known region's margin at a position, less the robustness margin (+inf without a region).
+  double region_margin(const Eigen::Vector3d& position) const {
+    if (!has_known_region()) return kInf;
+    return region_radius_ - (position - region_centre_).norm() - tuning_.obstacle_margin;
+  }
+
   // E_max(v): min over the constraints, linearised at x̄_v (obstacles: the tangent half-space at the
   // point nearest to v), of the signed squared P⁻¹-distance m|m| / (cᵀP⁻¹c), m = d − cᵀx̄_v.
   double energy_max(const Reference& v) const {
@@ -80,6 +101,11 @@ class DynamicSafetyMargin {
       const double metric = q.gradient.dot(position_metric_ * q.gradient);
       e_max = std::min(e_max, level(q.distance - tuning_.obstacle_margin, metric));
     }
+    if (has_known_region()) {  // the ball's tangent half-space at the point nearest to v
+      const Eigen::Vector3d offset = plant.reference_position(v) - region_centre_;
+      const Eigen::Vector3d n = offset.norm() > 1e-12 ? Eigen::Vector3d(-offset.normalized()) : Eigen::Vector3d::UnitX();
+      e_max = std::min(e_max, level(region_margin(plant.reference_position(v)), n.dot(position_metric_ * n)));
+    }
     return e_max;
   }
 
@@ -95,6 +121,7 @@ class DynamicSafetyMargin {
     parts.inputs.assign(NU, kInf);
     parts.states.assign(bounds.size(), kInf);
     parts.obstacles = kInf;
+    parts.known_region = kInf;
     parts.trajectory = kInf;
     if (prediction) prediction->assign(1, start);
     State x = start;
@@ -125,6 +152,11 @@ class DynamicSafetyMargin {
         parts.obstacles = std::min(parts.obstacles, m);
         worst = std::min(worst, m);
       }
+      if (has_known_region()) {
+        const double m = tuning_.obstacle_margin_scale * region_margin(plant.position(x));
+        parts.known_region = std::min(parts.known_region, m);
+        worst = std::min(worst, m);
+      }
       if (worst < parts.trajectory) {
         parts.trajectory = worst;
         parts.critical_step = i;
@@ -148,6 +180,8 @@ class DynamicSafetyMargin {
   std::vector<double> state_metric_;
   Eigen::Matrix3d position_metric_;
   double position_metric_max_ = 0.0;
+  Eigen::Vector3d region_centre_ = Eigen::Vector3d::Zero();
+  double region_radius_ = 0.0;  // <= 0: no known region
   mutable std::vector<geometry::DistanceQuery> nearby_;  // scratch, reused between calls
 };
 
