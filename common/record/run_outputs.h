@@ -64,12 +64,19 @@ RunSummary summarize(const config::LoadedScenario& scenario, const control::Simu
   safety->set_clearance_violations(tally.clearance_violations);
   safety->set_samples_checked(tally.samples);
 
-  // Targets: r* is the closest point of R_δ on the ground-truth map.
+  // Targets: r* is the closest point of R_δ on the ground-truth map; where several are as close, the
+  // one nearest to v when r was requested (v(k−1) of the step that first saw r), as the governor chooses.
   const control::StaticAdmissibility<Model> admissible(model, truth, scenario.governor);
   for (std::size_t i = 0; i < scenario.targets.size(); ++i) {
     const auto& target = scenario.targets[i];
     const typename Model::Reference r = target.r;
-    const typename Model::Reference r_star = admissible.closest_admissible(r);
+    typename Model::Reference v_before = plant.reference_of_state(scenario.initial_state);
+    for (const auto& step : result.steps) {
+      if (step.t + 1e-9 >= target.time) break;
+      v_before = plant.reference_from_position(step.record.v);
+    }
+    const auto closest = admissible.closest_admissible_set(r, v_before);
+    const typename Model::Reference r_star = closest.front();
     const double until = i + 1 < scenario.targets.size() ? scenario.targets[i + 1].time : 1e300;
     auto* t = s.add_targets();
     t->add_r(r(0));
@@ -77,6 +84,7 @@ RunSummary summarize(const config::LoadedScenario& scenario, const control::Simu
     t->add_r_star(r_star(0));
     t->add_r_star(r_star(1));
     t->set_admissible((r_star - r).norm() < 1e-12);
+    t->set_r_star_tie(closest.size() > 1);
     t->set_requested_at_s(target.time);
     t->mutable_reached_at_s()->set_null_value(google::protobuf::NULL_VALUE);
     double final_error = 0.0;

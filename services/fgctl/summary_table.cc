@@ -1,5 +1,6 @@
 #include "services/fgctl/summary_table.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace fg::fgctl {
@@ -18,12 +19,15 @@ void print_summary(const record::RunSummary& s, const std::string& out_dir) {
   for (const auto& t : s.targets()) {
     char r[40], rs[40], reached[24];
     std::snprintf(r, sizeof r, "[%.2f, %.2f]", t.r(0), t.r(1));
-    std::snprintf(rs, sizeof rs, "[%.3f, %.3f]%s", t.r_star(0), t.r_star(1), t.admissible() ? "" : "*");
+    std::snprintf(rs, sizeof rs, "[%.3f, %.3f]%s%s", t.r_star(0), t.r_star(1), t.admissible() ? "" : "*",
+                  t.r_star_tie() ? "~" : "");
     if (t.reached_at_s().has_null_value()) std::snprintf(reached, sizeof reached, "never");
     else std::snprintf(reached, sizeof reached, "%.2f s", t.reached_at_s().number_value());
     std::printf("%-16s %-18s %-10.2f %-10s %.4f m\n", r, rs, t.requested_at_s(), reached, t.final_error_m());
   }
   std::printf("(* inadmissible target: r* is the closest point of R_delta)\n");
+  if (std::any_of(s.targets().begin(), s.targets().end(), [](const auto& t) { return t.r_star_tie(); }))
+    std::printf("(~ several points of R_delta as close: r* is the one nearest to v when r was requested)\n");
   std::printf("cost J_cum_cl (31) %.1f; against the target %.1f\n", s.cost().j_cum_cl(), s.cost().j_cum_cl_target());
   const auto& g = s.timing_ms().governor();
   const auto& c = s.timing_ms().nmpc();

@@ -83,6 +83,37 @@ double NavigationField::weight(const geometry::DistanceQuery& q) const {
   return std::max((zeta_ - q.distance) / (zeta_ - delta_), 0.0);  // max((ζ − C_j)/(ζ − δ), 0) of (24b)
 }
 
+int NavigationField::cluster(const geometry::ObstacleMap& map, int obstacle) {
+  if (cluster_version_ != map.version() || static_cast<int>(cluster_of_.size()) != map.size()) {
+    cluster_version_ = map.version();
+    cluster_of_.assign(static_cast<std::size_t>(map.size()), -1);
+    members_.clear();
+  }
+  if (cluster_of_[static_cast<std::size_t>(obstacle)] >= 0) return cluster_of_[static_cast<std::size_t>(obstacle)];
+  // Breadth first over the gaps the vehicle cannot pass.
+  const double closed = 2.0 * (map.vehicle_radius() + delta_);
+  const int id = static_cast<int>(members_.size());
+  members_.push_back({obstacle});
+  std::vector<int> frontier{obstacle};
+  cluster_of_[static_cast<std::size_t>(obstacle)] = id;
+  while (!frontier.empty()) {
+    const int a = frontier.back();
+    frontier.pop_back();
+    const geometry::ObstacleSpec& spec = map.spec(a);
+    // Candidates: obstacles within a's reach plus the closed gap of a's centre.
+    map.within(geometry::support_point(spec, Eigen::Vector3d::Zero()),
+               1.01 * geometry::bounding_radius(spec) + closed - map.vehicle_radius(), candidates_);
+    for (const auto& q : candidates_) {
+      int& mark = cluster_of_[static_cast<std::size_t>(q.obstacle)];
+      if (mark >= 0 || geometry::gap_between(map, a, q.obstacle) >= closed) continue;
+      mark = id;
+      members_[static_cast<std::size_t>(id)].push_back(q.obstacle);
+      frontier.push_back(q.obstacle);
+    }
+  }
+  return id;
+}
+
 NavigationFieldParts NavigationField::evaluate(const Eigen::Vector3d& v, const Eigen::Vector3d& r,
                                                const Eigen::Vector3d& goal, const geometry::ObstacleMap& map) {
   NavigationFieldParts parts;
@@ -138,9 +169,12 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
   parts.worst_obstacle = worst.obstacle;
   parts.repulsion = weight(worst) * worst.gradient;  // (25)
   blocking_.clear();
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  std::vector<int> clusters;
   for (const auto& q : nearby_)
-    if (q.distance < zeta_ && blocks(map, q.obstacle, v, goal, delta_)) {
+    if (q.distance < zeta_ && blocks(map, q.obstacle, v, goal, delta_)) clusters.push_back(cluster(map, q.obstacle));
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (const auto& q : nearby_)  // the blocking obstacles and their clusters' other members near v
+    if (q.distance < zeta_ && std::find(clusters.begin(), clusters.end(), cluster(map, q.obstacle)) != clusters.end()) {
       blocking_.push_back(q);
       normal += std::max(weight(q), 1e-6) * q.gradient;
     }
@@ -177,7 +211,7 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
       side = *committed;
       break;
     }
-  if (side == 0) side = shorter_side(v, goal, map, normal);
+  if (side == 0) side = shorter_side(v, goal, map, normal, clusters);
   for (const auto& q : blocking_)
     if (!commitment(map, q.obstacle))
       commitments_.push_back({geometry::support_point(map.spec(q.obstacle), Eigen::Vector3d::Zero()), side});
@@ -192,10 +226,10 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
 }
 
 // The sense (+1 counter-clockwise about +z, −1 clockwise) of the shorter way from v round the
-// blocking obstacles to r: via the extreme point of their silhouette (inflated by the vehicle's radius
+// blocking clusters to r: via the extreme point of their silhouette (inflated by the vehicle's radius
 // and δ_o) on either side of the line v → r, the one with the shorter path v → point → r.
-int NavigationField::shorter_side(const Eigen::Vector3d& v, const Eigen::Vector3d& r,
-                                  const geometry::ObstacleMap& map, const Eigen::Vector3d& normal) const {
+int NavigationField::shorter_side(const Eigen::Vector3d& v, const Eigen::Vector3d& r, const geometry::ObstacleMap& map,
+                                  const Eigen::Vector3d& normal, const std::vector<int>& clusters) {
   const Eigen::Vector3d along = (r - v).norm() > 1e-12 ? Eigen::Vector3d((r - v).normalized()) : Eigen::Vector3d(-normal);
   Eigen::Vector3d lateral = Eigen::Vector3d::UnitZ().cross(along);  // left of the way v → r
   if (lateral.norm() < 1e-9) lateral = Eigen::Vector3d::UnitX().cross(along);
@@ -204,13 +238,14 @@ int NavigationField::shorter_side(const Eigen::Vector3d& v, const Eigen::Vector3
   auto extreme = [&](const Eigen::Vector3d& direction) {
     Eigen::Vector3d best = v;
     double reach = -1e300;
-    for (const auto& q : blocking_) {
-      const Eigen::Vector3d point = geometry::support_point(map.spec(q.obstacle), direction) + inflation * direction;
-      if (direction.dot(point - v) > reach) {
-        reach = direction.dot(point - v);
-        best = point;
+    for (int id : clusters)
+      for (int j : members_[static_cast<std::size_t>(id)]) {
+        const Eigen::Vector3d point = geometry::support_point(map.spec(j), direction) + inflation * direction;
+        if (direction.dot(point - v) > reach) {
+          reach = direction.dot(point - v);
+          best = point;
+        }
       }
-    }
     return best;
   };
   const Eigen::Vector3d left = extreme(lateral), right = extreme(-lateral);

@@ -9,20 +9,23 @@
 // (a box, a polygon, a long ellipse) points at the foot of the perpendicular from r: there the field
 // has a stable equilibrium and v stops, the Case 1-B argument holding for circles only. This mode
 // circulates only around obstacles that block the straight way from v to the goal r* (the segment
-// dips below the static margin δ_o; r* = r for an admissible r). Each obstacle's sense is chosen when
+// dips below the static margin δ_o; r* = r for an admissible r), together with their clusters: the
+// obstacles joined to them by gaps the vehicle cannot pass (narrower than 2 (R_UAV + δ_o), where
+// Assumption 6 fails), which are one obstacle for the way round. Each obstacle's sense is chosen when
 // it begins to block: the sense of another obstacle blocking at the same time, else the shorter way
-// round the blocking obstacles' silhouette toward r*; it is kept (hysteresis) while v stays within ζ
-// of that obstacle and r* is unchanged. The circulation is the tangent of the blocking obstacles'
-// weighted normals in the nearest one's sense, so that in a notch between two of them it points
-// along both, and it cancels the part of the attraction that pulls against that sense. Repulsion is
-// (25)'s, plus that of the other blocking obstacles. Where nothing blocks but r* lies on the boundary v is on (an inadmissible r), circulation
-// leads along it toward r*.
+// round the blocking clusters' silhouette toward r*; it is kept (hysteresis) while v stays within ζ
+// of that obstacle and r* is unchanged. The circulation is the tangent of those obstacles' weighted
+// normals in the nearest one's sense, so that in a notch between two of them it points along both,
+// and it cancels the part of the attraction that pulls against that sense. Repulsion is (25)'s, plus
+// that of the other obstacles of the blocking clusters near v. Where nothing blocks but r* lies on
+// the boundary v is on (an inadmissible r), circulation leads along it toward r*.
 // The field is planar (the plane z = 0, circulation about +z), as the paper's is.
 #include "common/control/tuning.h"
 #include "common/geometry/obstacle_map.h"
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <vector>
 
 namespace fg::control {
@@ -69,7 +72,7 @@ class NavigationField {
   void committed_terms(const Eigen::Vector3d& v, const Eigen::Vector3d& goal, const geometry::ObstacleMap& map,
                        NavigationFieldParts& parts);
   int shorter_side(const Eigen::Vector3d& v, const Eigen::Vector3d& r, const geometry::ObstacleMap& map,
-                   const Eigen::Vector3d& normal) const;
+                   const Eigen::Vector3d& normal, const std::vector<int>& clusters);
 
   // A committed sense, for the obstacle whose support_point(spec, 0) is `key` (indices change with
   // the map's versions, obstacles do not).
@@ -78,6 +81,9 @@ class NavigationField {
     int side;
   };
   const int* commitment(const geometry::ObstacleMap& map, int obstacle) const;
+  // The cluster of an obstacle (an index into members_), found on demand and kept for the map's
+  // version.
+  int cluster(const geometry::ObstacleMap& map, int obstacle);
 
   double eta_, zeta_, delta_, alpha_;
   NavigationFieldMode mode_;
@@ -85,6 +91,10 @@ class NavigationField {
   Eigen::Vector3d committed_goal_ = Eigen::Vector3d::Constant(1e300);  // the r* they were made for
   std::vector<geometry::DistanceQuery> nearby_;    // scratch, reused between calls
   std::vector<geometry::DistanceQuery> blocking_;  // scratch
+  std::vector<geometry::DistanceQuery> candidates_;  // scratch
+  std::uint64_t cluster_version_ = 0;
+  std::vector<int> cluster_of_;               // per obstacle, -1: not yet known
+  std::vector<std::vector<int>> members_;     // per cluster found
 };
 
 }  // namespace fg::control

@@ -1,4 +1,5 @@
 #include "common/control/governor/admissibility.h"
+#include "common/control/governor/feasible_step.h"
 #include "common/control/governor/navigation_field.h"
 #include "common/control/governor/reference_update.h"
 #include "tests/unit/control/test_world.h"
@@ -118,6 +119,86 @@ TEST(ReferenceUpdate, NeverOvershootsAndShrinksKappaWhenInadmissible) {
   EXPECT_EQ(none.iterations, t.static_iterations);
   EXPECT_EQ(schedule.shrink(t.kappa_min), t.kappa_min);  // κ stays in [κ̲, κ̄]
   EXPECT_EQ(schedule.grow(1.0), 1.0);
+}
+
+// The committed-side field on a flat face: r straight behind a box, v in front of it. The paper's
+// sign rule follows the attraction's tangential part, which flips at the foot of the perpendicular
+// (a stable point of v); the committed side does not, and the tangential field keeps at least α.
+TEST(CommittedSideField, KeepsItsSideAcrossTheFootOfAFlatFace) {
+  GovernorTuning t;
+  geometry::ObstacleMap map(kR);
+  map.add(geometry::ObstacleSpec::rectangle({3.0, 0.0}, {0.6, 3.0}, 0.0));
+  const double x = 3.0 - 0.3 - kR - t.nf_static_margin - 0.01;  // just outside V_δ's boundary
+  const Eigen::Vector3d r(6.0, 0.0, 0.0);
+  EXPECT_TRUE(NavigationField::blocks(map, 0, {x, 0.2, 0.0}, r, t.nf_static_margin));
+  EXPECT_FALSE(NavigationField::blocks(map, 0, {x, 0.2, 0.0}, {x, 3.0, 0.0}, t.nf_static_margin));
+  NavigationField committed(t);
+  const auto first = committed.evaluate({x, 0.2, 0.0}, r, map);
+  ASSERT_NE(first.side, 0);
+  const Eigen::Vector3d along(0.0, first.total().y() > 0.0 ? 1.0 : -1.0, 0.0);
+  for (double y : {0.2, 0.05, 0.0, -0.05, -0.2, -1.0}) {  // across the foot at y = 0 and beyond
+    const auto p = committed.evaluate({x, y, 0.0}, r, map);
+    EXPECT_EQ(p.side, first.side) << "y " << y;
+    EXPECT_GE(p.total().dot(along), t.nf_circulation - 1e-9) << "y " << y;
+  }
+  t.nf_mode = NavigationFieldMode::kWorstCase;
+  NavigationField paper(t);
+  const double above = paper.evaluate({x, 0.2, 0.0}, r, map).total().y();
+  const double below = paper.evaluate({x, -0.2, 0.0}, r, map).total().y();
+  EXPECT_LT(above, 0.0);  // the paper's field points at the foot from both sides: v stops there
+  EXPECT_GT(below, 0.0);
+  committed.reset();
+  const Eigen::Vector3d nothing_blocks(x, 0.2, 0.0);
+  EXPECT_EQ(committed.evaluate(nothing_blocks, {x, 3.0, 0.0}, map).circulation.norm(), 0.0);
+}
+
+TEST(FeasibleStepProjection, SlidesAlongEveryBoundaryAndLeadsBackIn) {
+  GovernorTuning t;
+  geometry::ObstacleMap map(kR);
+  map.add(geometry::ObstacleSpec::circle({3.0, 0.7}, 0.6));
+  map.add(geometry::ObstacleSpec::circle({3.0, -0.7}, 0.6));
+  const double level = 0.6 + kR + t.nf_static_margin;
+  const Eigen::Vector3d notch(3.0 - std::sqrt(level * level - 0.7 * 0.7), 0.0, 0.0);  // on both levels
+  const FeasibleStepProjection projection(t.nf_static_margin);
+  auto clearance_after = [&](const Eigen::Vector3d& v, const Eigen::Vector3d& d) { return map.min_distance(v + d); };
+  const auto into = projection.project(notch, {0.1, 0.0, 0.0}, map);  // straight into the corner
+  EXPECT_TRUE(into.feasible);
+  EXPECT_LT(into.step.norm(), 1e-6);
+  const auto slanted = projection.project(notch, {0.05, 0.1, 0.0}, map);  // into the upper obstacle
+  EXPECT_TRUE(slanted.feasible);
+  EXPECT_GE(clearance_after(notch, slanted.step), t.nf_static_margin);
+  const auto back = projection.project(notch, {-0.1, 0.02, 0.0}, map);  // out: unchanged
+  EXPECT_EQ(back.step, Eigen::Vector3d(-0.1, 0.02, 0.0));
+  const Eigen::Vector3d inside(notch.x() - 0.03, 0.4, 0.0);  // inside the upper obstacle's margin
+  const double clearance = map.min_distance(inside);
+  ASSERT_LT(clearance, t.nf_static_margin);
+  const auto out = projection.project(inside, Eigen::Vector3d::Zero(), map);
+  EXPECT_TRUE(out.feasible);
+  EXPECT_GE(clearance_after(inside, out.step), t.nf_static_margin);
+  EXPECT_LT(out.step.norm(), t.nf_static_margin - clearance + 1e-6);  // straight out along the gradient
+}
+
+TEST(StaticAdmissibility, TiedClosestPointsTheOneNearestToTheReferenceFirst) {
+  TestWorld w;
+  w.map.add(geometry::ObstacleSpec::rectangle({3.0, 0.0}, {0.8, 2.0}, 0.0));
+  const StaticAdmissibility<Model> admissible(w.model, w.map, w.tuning);
+  const double reach = 0.4 + kR + w.tuning.nf_static_margin;
+  const auto from_left = admissible.closest_admissible_set(Reference(3.0, 0.0), Reference(0.0, 0.0));
+  ASSERT_EQ(from_left.size(), 2u);  // the middles of the two long faces
+  EXPECT_NEAR(from_left[0](0), 3.0 - reach, 1e-9);
+  EXPECT_NEAR(from_left[1](0), 3.0 + reach, 1e-9);
+  const auto from_right = admissible.closest_admissible_set(Reference(3.0, 0.0), Reference(6.0, 0.5));
+  EXPECT_NEAR(from_right[0](0), 3.0 + reach, 1e-9);
+  const auto off_centre = admissible.closest_admissible_set(Reference(3.1, 0.0), Reference(0.0, 0.0));
+  ASSERT_EQ(off_centre.size(), 1u);
+  EXPECT_LT((off_centre[0] - admissible.closest_admissible(Reference(3.1, 0.0))).norm(), 1e-9);
+  w.map.clear();
+  w.map.add(geometry::ObstacleSpec::circle({0.0, 0.0}, 1.0));  // a circle's centre: the point toward v
+  const auto ring = admissible.closest_admissible_set(Reference(0.0, 0.0), Reference(0.0, -5.0));
+  EXPECT_GT(ring.size(), 2u);
+  EXPECT_NEAR(ring[0](0), 0.0, 1e-9);
+  EXPECT_NEAR(ring[0](1), -(1.0 + kR + w.tuning.nf_static_margin), 1e-9);
+  EXPECT_EQ(admissible.closest_admissible_set(Reference(4.0, 4.0), Reference(0.0, 0.0)).front(), Reference(4.0, 4.0));
 }
 
 }  // namespace

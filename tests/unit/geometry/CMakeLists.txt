@@ -1,3 +1,4 @@
 fg_unit_test(geometry_obstacle_map_test
   SOURCES obstacle_map_spec_test.cc obstacle_map_distance_test.cc obstacle_map_broadphase_test.cc
   LIBS fg_geometry)
+fg_unit_test(geometry_free_space_test SOURCES free_space_test.cc LIBS fg_geometry)
