@@ -38,7 +38,9 @@ struct NmpcClientCounters {
 
 // Tolerances of the validation of an answer against the request and the governor's map.
 struct SolutionTolerances {
-  double initial_state = 1e-9;   // |ξ(0) − x(k)|∞, relative to max(1, |x(k)|∞) (7b)
+  // |ξ(0) − x(k)|∞, relative to max(1, |x(k)|∞) (7b): the SQP stops with its equalities met to
+  // SqpSettings::dynamics_tolerance (1e-8, ℓ1 over all of them), so a tighter check refuses converged answers.
+  double initial_state = 1e-8;
   double dynamics = 1e-6;        // |f(ξ(i), μ(i)) − ξ(i+1)|∞, relative (7c)
   double input_bounds = 1e-6;    // μ outside [u_min, u_max], relative to max(1, |bound|)
   double clearance_m = 1e-3;     // signed distance of ξ(i) to the governor's map, >= −this (softened (7e))

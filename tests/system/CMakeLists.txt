@@ -7,6 +7,14 @@ set_target_properties(fgctl_sim_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE
 add_dependencies(fgctl_sim_test fgctl)
 gtest_discover_tests(fgctl_sim_test PROPERTIES LABELS system DISCOVERY_TIMEOUT 60)
 
+add_executable(arrival_scenarios_test arrival_scenarios_test.cc)
+target_link_libraries(arrival_scenarios_test PRIVATE fg_proto GTest::gtest GTest::gtest_main)
+fg_strict(arrival_scenarios_test)
+target_compile_definitions(arrival_scenarios_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(arrival_scenarios_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_dependencies(arrival_scenarios_test fgctl)
+gtest_discover_tests(arrival_scenarios_test PROPERTIES LABELS system DISCOVERY_TIMEOUT 60)
+
 # scripts/report.py on a fresh `fgctl sim` run; skipped (77) when /usr/bin/python3 lacks matplotlib.
 add_test(NAME report_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:fgctl> ${CMAKE_SOURCE_DIR})

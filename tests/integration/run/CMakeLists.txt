@@ -2,3 +2,6 @@
 fg_dds_test(fgctl_run_test LABEL integration TIMEOUT 300 SOURCES fgctl_run_test.cc LIBS fg_topic_record fg_proto)
 target_compile_definitions(fgctl_run_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(fgctl_run_test fgctl cyclone_pingpong)
+fg_dds_test(arrival_run_test LABEL integration TIMEOUT 300 SOURCES arrival_run_test.cc LIBS fg_proto)
+target_compile_definitions(arrival_run_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(arrival_run_test fgctl)
