@@ -75,6 +75,8 @@ struct ObstacleMap {
   std::uint64_t version = 0;
   double vehicle_radius = 0.0;
   std::vector<Obstacle> obstacles;
+  double sensing_radius = 0.0;  // 0: the whole world; else every obstacle within it of sensed_at
+  Vec3 sensed_at{};
 };
 
 struct NmpcRequest {

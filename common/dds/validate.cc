@@ -215,6 +215,8 @@ bool validate(const ObstacleMap& msg, std::string* why) {
   Check c(why);
   c.vehicle_id(msg.vehicle_id);
   c.finite_non_negative(msg.vehicle_radius, "vehicle_radius");
+  c.finite_non_negative(msg.sensing_radius, "sensing_radius");
+  c.all_finite(msg.sensed_at, Field("sensed_at"));
   c.at_most(msg.obstacles.size(), bounds::kMaxObstacles, "obstacles");
   const Field obstacles("obstacles");
   for (std::size_t i = 0; i < msg.obstacles.size() && c.ok(); ++i) check_obstacle(c, msg.obstacles[i], Field(obstacles, i));

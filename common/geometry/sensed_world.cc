@@ -13,7 +13,11 @@ bool SensedWorld::sense(const Eigen::Vector3d& position) {
     const auto index = static_cast<std::size_t>(i);
     if (!known_[index] && truth_->distance(i, position).distance <= radius_) known_[index] = grew = true;
   }
-  return grew;
+  const bool moved = radius_ > 0.0 && (!sensed_ || (position - sensed_at_).norm() > kRefresh * radius_);
+  sensed_ = true;
+  if (!grew && !moved) return false;
+  sensed_at_ = position;
+  return true;
 }
 
 ObstacleMap SensedWorld::known_map() const {

@@ -180,6 +180,8 @@ void to_proto(const dds::ObstacleMap& in, ObstacleMap* out) {
   out->set_vehicle_radius(in.vehicle_radius);
   out->mutable_obstacles()->Reserve(static_cast<int>(in.obstacles.size()));
   for (const auto& obstacle : in.obstacles) to_proto(obstacle, out->add_obstacles());
+  out->set_sensing_radius(in.sensing_radius);
+  copy_array(in.sensed_at, out->mutable_sensed_at());
 }
 
 void to_proto(const dds::NmpcRequest& in, NmpcRequest* out) {
@@ -276,6 +278,8 @@ void from_proto(const ObstacleMap& in, dds::ObstacleMap* out) {
   for (int i = 0; i < in.obstacles_size(); ++i) {
     from_proto(in.obstacles(i), &out->obstacles[static_cast<std::size_t>(i)]);
   }
+  out->sensing_radius = in.sensing_radius();
+  if (in.sensed_at_size() > 0) copy_array(in.sensed_at(), &out->sensed_at, "ObstacleMap.sensed_at");  // older records have none
 }
 
 void from_proto(const NmpcRequest& in, dds::NmpcRequest* out) {

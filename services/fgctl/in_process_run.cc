@@ -45,11 +45,16 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
   options.duration = scenario.duration;
   options.plant_substeps = scenario.plant_substeps;
   options.progress = progress;
-  if (scenario.sensing_radius > 0.0)
+  // As fg_perception publishes it: a new map version whenever SensedWorld says so, with the region
+  // it knows all of.
+  if (scenario.sensing_radius > 0.0) {
+    law->set_known_region(sensed.sensed_at(), sensed.radius());
     options.sense = [&](const Eigen::Vector3d& position) {
-      if (sensed.sense(position)) known = sensed.known_map();
-      law->set_known_region(position, scenario.sensing_radius);  // sensed here, just now
+      if (!sensed.sense(position)) return;
+      known = sensed.known_map();
+      law->set_known_region(sensed.sensed_at(), sensed.radius());
     };
+  }
   InProcessRun run;
   run.result = control::simulate<Model>(stack.plant, *law, truth, scenario.initial_state, targets, options);
   run.summary = record::summarize<Model>(scenario, run.result, stack.model, truth, controller, run_horizon, "in-process");

@@ -187,6 +187,8 @@ class GovernorLoop {
       try {
         map_ = map_from(m);
         map_version_ = m.version;
+        // What perception has seen all of: the known region of the DSM (none for the whole world).
+        parts_.controller->set_known_region(from_vec3(m.sensed_at), m.sensing_radius);
         FG_LOG_INFO("obstacle map v%llu: %d obstacles", static_cast<unsigned long long>(m.version), map_.size());
       } catch (const ConversionError& e) {
         FG_LOG_WARN("obstacle map rejected: %s", e.what());

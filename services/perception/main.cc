@@ -59,7 +59,10 @@ int perception_main(int argc, char** argv) {
   };
   auto publish_map = [&] {
     const geometry::ObstacleMap map = sensed.known_map();
-    pending.push_back({std::chrono::steady_clock::now() + lateness, to_message(map, sensed.known_ids(), c.vehicle_id, ++version)});
+    dds::ObstacleMap message = to_message(map, sensed.known_ids(), c.vehicle_id, ++version);
+    message.sensing_radius = sensing_radius;
+    message.sensed_at = to_vec3(sensed.sensed_at());
+    pending.push_back({std::chrono::steady_clock::now() + lateness, std::move(message)});
     publish_due();
     FG_LOG_INFO("map v%llu: %d of %d obstacles", static_cast<unsigned long long>(version), map.size(), truth.size());
   };

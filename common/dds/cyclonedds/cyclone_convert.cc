@@ -160,6 +160,8 @@ void Wire<ObstacleMap>::to_wire(const ObstacleMap& in, C* out, WireScratch* scra
   out->obstacles._maximum = out->obstacles._length;
   out->obstacles._buffer = scratch->obstacles.data();
   out->obstacles._release = false;
+  out->sensing_radius = in.sensing_radius;
+  copy_array(in.sensed_at, out->sensed_at);
 }
 
 bool Wire<ObstacleMap>::from_wire(const C& in, ObstacleMap* out, std::string* why) {
@@ -180,6 +182,8 @@ bool Wire<ObstacleMap>::from_wire(const C& in, ObstacleMap* out, std::string* wh
     o.vertices.resize(w.vertices._length);
     for (std::uint32_t j = 0; j < w.vertices._length; ++j) o.vertices[j] = array_of(w.vertices._buffer[j].p);
   }
+  out->sensing_radius = in.sensing_radius;
+  out->sensed_at = array_of(in.sensed_at);
   return true;
 }
 

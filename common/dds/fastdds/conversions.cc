@@ -122,6 +122,8 @@ void to_vendor(const ObstacleMap& in, fg::msg::ObstacleMap* out) {
   out->vehicle_radius(in.vehicle_radius);
   out->obstacles().resize(in.obstacles.size());
   for (std::size_t i = 0; i < in.obstacles.size(); ++i) obstacle_to_vendor(in.obstacles[i], &out->obstacles()[i]);
+  out->sensing_radius(in.sensing_radius);
+  out->sensed_at(in.sensed_at);
 }
 
 void to_vendor(const NmpcRequest& in, fg::msg::NmpcRequest* out) {
@@ -221,6 +223,8 @@ bool from_vendor(const fg::msg::ObstacleMap& in, ObstacleMap* out, std::string* 
     const std::string field = "obstacles[" + std::to_string(i) + "]";
     if (!obstacle_from_vendor(in.obstacles()[i], field, &out->obstacles[i], why)) return false;
   }
+  out->sensing_radius = in.sensing_radius();
+  out->sensed_at = in.sensed_at();
   return true;
 }
 

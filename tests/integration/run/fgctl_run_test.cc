@@ -216,11 +216,13 @@ INSTANTIATE_TEST_SUITE_P(Vendors, LockstepGovernorAway,
                                            VendorCase{"fastdds", "--dds-vendor fastdds", 150}),
                          [](const ::testing::TestParamInfo<VendorCase>& param_info) { return param_info.param.name; });
 
-// The "a priori unknown environment": with a 3 m sensing radius obstacles enter the map as the
-// vehicle approaches, and the flight stays collision-free and reaches its targets.
+// The "a priori unknown environment": with a 2.5 m sensing radius obstacles enter the map as the
+// vehicle approaches, and the flight stays collision-free and reaches its targets (at 3 m/s the
+// vehicle outruns such a sensor: without the known region of the maps, the DSM's, it flew into
+// obstacles found too late).
 TEST(FgctlRun, SensingRadiusRevealsObstaclesOnTheWay) {
   const std::string dir = temp_dir("sensing");
-  const auto r = run_fgctl("run --quiet --no-figures --domain 143 --sensing-radius 3 --scenario " + scenario("paper_fig3") +
+  const auto r = run_fgctl("run --quiet --no-figures --domain 143 --sensing-radius 2.5 --scenario " + scenario("paper_fig3") +
                            " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   expect_safe_and_complete(read_summary(dir));

@@ -168,3 +168,39 @@ TEST_F(DsmTest, EnergyLevelSetLiesInsideTheConstraints) {
 
 }  // namespace
 }  // namespace fg::control
+
+namespace fg::control {
+namespace {
+using namespace testing;
+
+// The known region (beyond the paper): a prediction that leaves the ball the map was sensed in is
+// unsafe, whatever the map holds; E_max shrinks for a v near the ball's boundary; without a region
+// the DSM is the paper's.
+TEST(DsmKnownRegion, APredictionLeavingTheSensedBallIsNegative) {
+  TestWorld w;
+  DynamicSafetyMargin<Model> dsm(w.law, w.map, w.tuning);  // no obstacles at all
+  State at_rest = State::Zero();
+  const Reference near(1.0, 0.0), far(4.0, 0.0);
+  const double free_near = dsm.evaluate(at_rest, near).value;
+  ASSERT_GT(free_near, 0.0);
+  dsm.set_known_region(Eigen::Vector3d::Zero(), 2.5);
+  ASSERT_TRUE(dsm.has_known_region());
+  std::vector<State> prediction;
+  const DsmParts inside = dsm.evaluate(at_rest, near, &prediction);
+  double farthest = 0.0;
+  for (const auto& x : prediction) farthest = std::max(farthest, x.head<2>().norm());
+  EXPECT_LT(farthest, 2.5 - w.tuning.obstacle_margin);
+  EXPECT_GT(inside.value, 0.0);
+  EXPECT_GT(inside.known_region, 0.0);
+  const DsmParts outside = dsm.evaluate(at_rest, far);  // v itself beyond the ball
+  EXPECT_LT(outside.value, 0.0);
+  EXPECT_LT(outside.known_region, 0.0);
+  EXPECT_LT(outside.energy_max, 0.0);
+  EXPECT_LT(dsm.energy_max(Reference(2.2, 0.0)), dsm.energy_max(Reference(1.0, 0.0)));
+  dsm.set_known_region(Eigen::Vector3d::Zero(), 0.0);
+  EXPECT_FALSE(dsm.has_known_region());
+  EXPECT_EQ(dsm.evaluate(at_rest, near).value, free_near);
+}
+
+}  // namespace
+}  // namespace fg::control

@@ -124,6 +124,8 @@ ObstacleMap obstacle_map_sample() {
   m.vehicle_radius = d();
   m.obstacles = {obstacle(ShapeKind::kSphere, 11, d), obstacle(ShapeKind::kEllipsoid, 12, d),
                  obstacle(ShapeKind::kBox, 13, d), obstacle(ShapeKind::kConvexPolytope, 14, d)};
+  m.sensing_radius = d();
+  m.sensed_at = {d(), d(), d()};
   return m;
 }
 
@@ -243,7 +245,8 @@ std::string describe(const TargetReference& m) {
 std::string describe(const ObstacleMap& m) {
   Description out;
   out.field("vehicle_id", m.vehicle_id).field("version", static_cast<long long>(m.version))
-      .field("vehicle_radius", m.vehicle_radius).field("obstacles", static_cast<long long>(m.obstacles.size()));
+      .field("vehicle_radius", m.vehicle_radius).field("obstacles", static_cast<long long>(m.obstacles.size()))
+      .field("sensing_radius", m.sensing_radius).list("sensed_at", m.sensed_at);
   for (const auto& o : m.obstacles) {
     out.field("id", static_cast<long long>(o.id)).field("kind", as_int(o.kind)).list("center", o.center)
         .field("radius", o.radius).list("extent", o.extent).list("orientation", o.orientation);

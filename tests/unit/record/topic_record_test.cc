@@ -96,6 +96,8 @@ dds::ObstacleMap obstacle_map(Distinct& d) {
   m.vehicle_radius = d.next();
   m.obstacles.push_back(obstacle(d, 7, dds::ShapeKind::kConvexPolytope));
   m.obstacles.push_back(obstacle(d, 8, dds::ShapeKind::kEllipsoid));
+  m.sensing_radius = d.next();
+  m.sensed_at = d.array<3>();
   return m;
 }
 
@@ -239,6 +241,8 @@ void expect_equal(const dds::ObstacleMap& a, const dds::ObstacleMap& b) {
   EXPECT_FIELD(a, b, vehicle_id);
   EXPECT_FIELD(a, b, version);
   EXPECT_FIELD(a, b, vehicle_radius);
+  EXPECT_FIELD(a, b, sensing_radius);
+  EXPECT_FIELD(a, b, sensed_at);
   ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
   for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
     SCOPED_TRACE("obstacle " + std::to_string(i));
