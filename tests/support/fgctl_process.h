@@ -1,6 +1,6 @@
 #pragma once
 // What the tests that start the real fgctl share: run it and collect its output and exit code,
-// read a file whole, how far a run's record has grown, read summary.json back.
+// read a file whole, how far a run's record has grown, read summary.json and trajectory.csv back.
 #include "idl/run_summary.pb.h"
 
 #include <google/protobuf/util/json_util.h>
@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <vector>
 
 namespace fg::testing {
 
@@ -53,6 +54,22 @@ inline record::RunSummary read_summary(const std::string& dir) {
   const auto status = google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary);
   EXPECT_TRUE(status.ok()) << dir << ": " << status.ToString();
   return summary;
+}
+
+// trajectory.csv as rows of numbers: k, t, the six states and the two inputs.
+inline std::vector<std::vector<double>> states_and_inputs(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::vector<double> row;
+    std::string field;
+    for (int c = 0; c < 10 && std::getline(fields, field, ','); ++c) row.push_back(std::stod(field));
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 }  // namespace fg::testing

@@ -24,7 +24,6 @@ FeasibleStep FeasibleStepProjection::project(const Eigen::Vector3d& v, const Eig
   map.within(v, reach, nearby_);
   if (nearby_.size() > static_cast<std::size_t>(kMaxConstraints)) nearby_.resize(kMaxConstraints);
   const int m = static_cast<int>(nearby_.size());
-  out.constraints = m;
   // Constraints a_jᵀ d >= b_j.
   Eigen::Matrix<double, Eigen::Dynamic, 3> a(m, 3);
   Eigen::VectorXd b(m);
@@ -60,7 +59,6 @@ FeasibleStep FeasibleStepProjection::project(const Eigen::Vector3d& v, const Eig
     if (distance < best) {
       best = distance;
       out.step = d;
-      out.active = s;
       out.feasible = true;
     }
   };

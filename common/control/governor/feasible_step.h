@@ -16,8 +16,6 @@ namespace fg::control {
 
 struct FeasibleStep {
   Eigen::Vector3d step = Eigen::Vector3d::Zero();
-  int constraints = 0;    // obstacles within reach
-  int active = 0;         // of them, how many the projection holds on their boundary
   bool feasible = false;  // false: no step meets them all (then `step` is the one asked for)
 };
 

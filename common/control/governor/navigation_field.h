@@ -64,8 +64,6 @@ class NavigationField {
   }
   void reset();
 
-  NavigationFieldMode mode() const { return mode_; }
-
  private:
   double weight(const geometry::DistanceQuery& q) const;  // of (24b)
   void paper_terms(NavigationFieldParts& parts) const;

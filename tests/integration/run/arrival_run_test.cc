@@ -9,9 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <ostream>
-#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -27,22 +25,6 @@ std::string temp_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("arrival_run_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir.string();
-}
-
-// trajectory.csv's states and inputs, a row per step.
-std::vector<std::vector<double>> states_and_inputs(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream fields(line);
-    std::vector<double> row;
-    std::string field;
-    for (int c = 0; c < 10 && std::getline(fields, field, ','); ++c) row.push_back(std::stod(field));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 void PrintTo(const Case& c, std::ostream* out) { *out << c.scenario << ", " << c.controller; }
@@ -64,8 +46,8 @@ TEST_P(ArrivalRun, LockstepReachesEveryTargetSafelyAsTheSimDoes) {
   EXPECT_EQ(summary.safety().violations(), 0);
   for (const auto& t : summary.targets())
     EXPECT_TRUE(t.reached_at_s().has_number_value()) << name << ": target [" << t.r(0) << ", " << t.r(1) << "] never reached";
-  const auto distributed = states_and_inputs(run + "/trajectory.csv");
-  const auto in_process = states_and_inputs(sim + "/trajectory.csv");
+  const auto distributed = fg::testing::states_and_inputs(run + "/trajectory.csv");
+  const auto in_process = fg::testing::states_and_inputs(sim + "/trajectory.csv");
   ASSERT_EQ(distributed.size(), in_process.size());
   double worst = 0.0;
   for (std::size_t k = 0; k < in_process.size(); ++k)

@@ -32,6 +32,7 @@ namespace {
 using fg::testing::ProcessResult;
 using fg::testing::read_file;
 using fg::testing::read_summary;
+using fg::testing::states_and_inputs;
 
 fg::testing::ProcessResult run_fgctl(const std::string& args) { return fg::testing::run_fgctl(FG_FGCTL, args); }
 
@@ -54,22 +55,6 @@ std::string temp_dir(const std::string& name) {
 }
 
 std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto"; }
-
-// trajectory.csv as rows of numbers: k, t, the six states and the two inputs.
-std::vector<std::vector<double>> states_and_inputs(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream fields(line);
-    std::vector<double> row;
-    std::string field;
-    for (int c = 0; c < 10 && std::getline(fields, field, ','); ++c) row.push_back(std::stod(field));
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 void expect_safe_and_complete(const fg::record::RunSummary& s) {
   EXPECT_EQ(s.safety().violations(), 0);
