@@ -3,9 +3,15 @@
 #include "services/common/convert.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 namespace fg::services {
+
+void RunAssembler::expect(double sample_time, std::int64_t steps) {
+  sample_time_ = sample_time;
+  steps_ = steps;
+}
 
 void RunAssembler::add(const record::Sample& sample) {
   ++samples_;
@@ -14,6 +20,13 @@ void RunAssembler::add(const record::Sample& sample) {
     case record::Sample::kPlantState: {
       dds::PlantState m;
       record::from_proto(sample.plant_state(), &m);
+      if (sample_time_ > 0.0) {
+        const double expected = static_cast<double>(m.seq) * sample_time_;
+        if (m.seq < 0 || m.seq > steps_ || !(std::abs(m.sim_time_s - expected) <= 1e-9 * std::max(1.0, expected))) {
+          ++foreign_states_;
+          break;
+        }
+      }
       if (states_.emplace(m.seq, m).second) state_times_[m.seq] = stamp;
       else repeated_states_.insert(m.seq);
       while (states_.count(contiguous_ + 1)) ++contiguous_;
@@ -78,6 +91,7 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
   const Model model(plant, scenario.governor.sample_time, scenario.model_substeps);
   record::RunSummary s = record::summarize<Model>(scenario, run, model, scenario.make_map(), controller, horizon, mode);
   s.mutable_vendor()->set_string_value(vendor);
+  s.set_foreign_states(static_cast<std::int64_t>(foreign_states_));
   std::vector<double> total, solver, transport, latency, cycle;
   for (const auto& step : run.steps) {
     const auto status = statuses_.find(step.k);

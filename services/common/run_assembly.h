@@ -19,8 +19,13 @@ namespace fg::services {
 
 class RunAssembler {
  public:
+  // The plant's own sequence: seq 0..steps, sim time seq × sample_time. Once told, a recorded state
+  // outside it (written by anyone but the plant: a forged one) is not the plant's: it is counted
+  // and left out, so that it can take no step's place.
+  void expect(double sample_time, std::int64_t steps);
   // Takes what a summary needs (states, commands, governor status, NMPC solutions); ignores the rest.
   void add(const record::Sample& sample);
+  std::uint64_t foreign_states() const { return foreign_states_; }
 
   // The last k such that states 0..k are all present (−1 if none).
   std::int64_t contiguous_steps() const { return contiguous_; }
@@ -42,6 +47,9 @@ class RunAssembler {
     std::int64_t source_ns = 0;
     std::int64_t receive_ns = 0;
   };
+  double sample_time_ = 0.0;  // 0: not told (every state taken)
+  std::int64_t steps_ = 0;
+  std::uint64_t foreign_states_ = 0;
   std::map<std::int64_t, dds::PlantState> states_;
   std::map<std::int64_t, Stamped> state_times_;  // the first of a repeated state
   std::set<std::int64_t> repeated_states_;        // written again: the plant asked again for their command

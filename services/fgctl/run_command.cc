@@ -333,6 +333,7 @@ int run_command(int argc, char** argv, int first) {
   (*header.mutable_vendors())["fgctl"] = dds::vendor_name(base_vendor);
   record::RecordWriter recorder(out_dir + "/record.fgrec", header);
   services::RunAssembler run;
+  run.expect(ts, steps);
   const auto sink = [&](const record::Sample& sample) {
     recorder.append(sample);
     run.add(sample);
@@ -450,6 +451,9 @@ int run_command(int argc, char** argv, int first) {
     return cli::kFailure;
   }
   const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir);
+  if (run.foreign_states() > 0)
+    std::cerr << "fgctl run: " << run.foreign_states() << " recorded plant states were not the plant's (seq or sim time "
+              << "outside the run): someone else writes fg/plant/state on domain " << domain << "; left out\n";
   if (!args.has("no-figures")) write_figures(out_dir, quiet);
   print_run(summary, out_dir, args.has("json"));
   if (stopped_because != "completed") {
@@ -564,6 +568,8 @@ int report_command(int argc, char** argv, int first) {
     d.horizon = header.horizon();
     d.mode = header.mode();
     d.vendor = vendor_label(header);
+    // The run may have flown longer than the scenario (--duration): only the step counter bounds seq.
+    run.expect(scenario.governor.sample_time, std::numeric_limits<int>::max());
     record::Sample sample;
     while (reader.next(&sample)) run.add(sample);
     if (reader.truncated())

@@ -9,6 +9,7 @@
 #include "services/common/convert.h"
 #include "services/common/runtime.h"
 #include "services/governor/dds_nmpc_client.h"
+#include "services/governor/state_sequence.h"
 
 #include <algorithm>
 #include <chrono>
@@ -75,8 +76,12 @@ class GovernorLoop {
     dds::Writer<dds::GovernorStatus>* statuses = nullptr;
   };
 
-  GovernorLoop(std::string vehicle_id, double collision_radius)
-      : vehicle_id_(std::move(vehicle_id)), map_(collision_radius) {}
+  // States may skip at most kMaxStateGap steps (20 s at Ts = 50 ms); kResumeAfter states in a row
+  // behind the last step resume the sequence (StateSequence).
+  static constexpr std::int64_t kMaxStateGap = 400;
+  static constexpr int kResumeAfter = 5;
+  GovernorLoop(std::string vehicle_id, double collision_radius, double sample_time)
+      : vehicle_id_(std::move(vehicle_id)), map_(collision_radius), sequence_(sample_time, kMaxStateGap, kResumeAfter) {}
 
   // The governor's map, and its version (0 before the first): read under the loop's lock only.
   const geometry::ObstacleMap& map() const { return map_; }
@@ -140,6 +145,14 @@ class GovernorLoop {
   std::int64_t last_seq() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return last_seq_.value_or(-1);
+  }
+  std::uint64_t states_refused() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return refused_;
+  }
+  std::uint64_t resumptions() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return resumed_;
   }
 
  private:
@@ -247,16 +260,24 @@ class GovernorLoop {
 
   // Under mutex_: a state taken.
   void on_state(const dds::PlantState& state, Clock::time_point received, const dds::ReaderStatus& solvers) {
+    std::string why;
+    if (!sequence_.plausible(state.seq, state.sim_time_s, &why)) return refuse(state, why);
     if (!ready_) {  // kept until the start; the plant asks again meanwhile
       keep_waiting(state, received);
       return;
     }
-    if (last_seq_ && state.seq <= *last_seq_) {
-      if (state.seq == *last_seq_ && !step_) parts_.commands->write(last_command_);  // the plant asked again
-      return;
+    const StateSequence::Verdict verdict = sequence_.place(state.seq, step_ ? std::optional(step_->seq) : last_seq_, &why);
+    switch (verdict) {
+      case StateSequence::Verdict::kRefused: return refuse(state, why);
+      case StateSequence::Verdict::kOld: return;
+      case StateSequence::Verdict::kRepeat:
+        if (!step_) parts_.commands->write(last_command_);  // the plant asked again
+        return;
+      case StateSequence::Verdict::kResume:
+      case StateSequence::Verdict::kStep: break;
     }
-    if (step_) {  // a later state than the step's: taken once the step ends
-      if (state.seq != step_->seq) keep_waiting(state, received);
+    if (step_) {  // a later state than the step's, or the plant's behind a forged one: once the step ends
+      if (verdict == StateSequence::Verdict::kStep) keep_waiting(state, received);
       return;
     }
     Model::State x;
@@ -268,8 +289,14 @@ class GovernorLoop {
     }
     apply(stashed_);
     stashed_ = {};
-    if (!last_seq_) parts_.controller->reset(x);  // line 2 (also after a restart in the middle of a run)
-    else if (state.seq != *last_seq_ + 1)
+    if (verdict == StateSequence::Verdict::kResume) {
+      FG_LOG_WARN("state %lld: %s; Algorithm 1 starts again from it", static_cast<long long>(state.seq), why.c_str());
+      sequence_.resumed();
+      ++resumed_;
+      parts_.controller->reset(x);  // line 2: what the forged step left is not trusted
+    } else if (!last_seq_) {
+      parts_.controller->reset(x);  // line 2 (also after a restart in the middle of a run)
+    } else if (state.seq != *last_seq_ + 1)
       FG_LOG_WARN("states %lld..%lld were not seen", static_cast<long long>(*last_seq_ + 1),
                   static_cast<long long>(state.seq - 1));
     step_.emplace();
@@ -280,6 +307,15 @@ class GovernorLoop {
     if (!start.request) return complete(start.input, solvers);
     if (auto reply = parts_.client->start(*start.request, solvers)) return finish(*reply, solvers);
     if (parts_.client->next_check() < wake_at_) wake_.notify_one();  // this deadline comes before the main thread's wake
+  }
+
+  // Under mutex_: a state that cannot be the plant's, counted and logged (the first few of each run
+  // of them, then every 100th).
+  void refuse(const dds::PlantState& state, const std::string& why) {
+    ++refused_;
+    if (refused_ <= 5 || refused_ % 100 == 0)
+      FG_LOG_WARN("state %lld refused (%llu so far): %s", static_cast<long long>(state.seq),
+                  static_cast<unsigned long long>(refused_), why.c_str());
   }
 
   // Under mutex_: the latest state not yet stepped.
@@ -339,6 +375,8 @@ class GovernorLoop {
   Clock::time_point waiting_received_;
   std::optional<std::int64_t> last_seq_;
   dds::ControlCommand last_command_;
+  StateSequence sequence_;
+  std::uint64_t refused_ = 0, resumed_ = 0;  // states refused; resumptions behind a forged step
 };
 
 int governor_main(int argc, char** argv) {
@@ -371,7 +409,7 @@ int governor_main(int argc, char** argv) {
     throw cli::UsageError("--horizon: must be in 1.." + std::to_string(dds::bounds::kMaxHorizon));
 
   auto& p = *c.participant;
-  GovernorLoop loop(c.vehicle_id, c.scenario.vehicle.collision_radius);
+  GovernorLoop loop(c.vehicle_id, c.scenario.vehicle.collision_radius, c.scenario.governor.sample_time);
   auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {},
                                           dds::ReaderOptions(c.vehicle_id, [&loop] { loop.on_states(); }));
   auto maps = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {}, {c.vehicle_id});
@@ -411,13 +449,15 @@ int governor_main(int argc, char** argv) {
   loop.detach();
   const auto& n = client.counters();
   FG_LOG_INFO("stopped after step %lld; NMPC requests %llu, solved %llu, timeouts %llu, stale %llu, duplicate %llu, "
-              "resent %llu, rejected %llu, not alive %llu; states rejected %llu",
+              "resent %llu, rejected %llu, not alive %llu; states rejected %llu at the boundary, %llu refused out of "
+              "sequence, %llu resumptions",
               static_cast<long long>(loop.last_seq()), static_cast<unsigned long long>(n.requests),
               static_cast<unsigned long long>(n.solved), static_cast<unsigned long long>(n.timeouts),
               static_cast<unsigned long long>(n.stale), static_cast<unsigned long long>(n.duplicates),
               static_cast<unsigned long long>(n.resent), static_cast<unsigned long long>(n.rejected),
               static_cast<unsigned long long>(n.solver_not_alive),
-              static_cast<unsigned long long>(states->status().rejected));
+              static_cast<unsigned long long>(states->status().rejected),
+              static_cast<unsigned long long>(loop.states_refused()), static_cast<unsigned long long>(loop.resumptions()));
   return cli::kOk;
 }
 

@@ -5,13 +5,18 @@
 //   --topics all: one sample of every topic type on its fg/ topic (state profile), for tests that
 //     look at the wire;
 //   --topics map-reader: writes nothing; a reliable reader of fg/perception/obstacles (state
-//     profile) that a test can freeze (SIGSTOP) to stall a writer.
-//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader] [--period-ms 20]
+//     profile) that a test can freeze (SIGSTOP) to stall a writer;
+//   --topics forged-states: fg/plant/state for vehicle --vehicle (default uav0) as the plant writes
+//     it, but forged: in turn seq 2^40 and seq 10^6 (their sim times consistent), and seq 12 with a
+//     sim time of 999 s, each holding the vehicle at rest at the origin (a NaN time never leaves a
+//     writer of the API, and readers drop it at the boundary: validate_test).
+//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
 #include "common/dds/participant.h"
 #include "tests/unit/dds/samples.h"
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -23,7 +28,7 @@ namespace {
 
 int usage(const char* problem) {
   std::fprintf(stderr,
-               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader] "
+               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states] "
                "[--period-ms 20] [--deadline-ms 100] [--lease-ms 500] [--seconds 30]\n",
                problem);
   return 2;
@@ -73,14 +78,16 @@ class EveryTopicWriter {
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args{{"--vendor", ""},      {"--domain", ""},   {"--topics", "command"}, {"--period-ms", "20"},
-                                          {"--deadline-ms", "100"}, {"--lease-ms", "500"}, {"--seconds", "30"}};
+                                          {"--deadline-ms", "100"}, {"--lease-ms", "500"}, {"--seconds", "30"},
+                                          {"--vehicle", "uav0"}};
   for (int i = 1; i < argc; i += 2) {
     if (args.count(argv[i]) == 0 || i + 1 >= argc) return usage((std::string("bad argument ") + argv[i]).c_str());
     args[argv[i]] = argv[i + 1];
   }
   if (args["--domain"].empty()) return usage("--domain is required");
-  if (args["--topics"] != "command" && args["--topics"] != "all" && args["--topics"] != "map-reader")
-    return usage("--topics must be command, all or map-reader");
+  if (args["--topics"] != "command" && args["--topics"] != "all" && args["--topics"] != "map-reader" &&
+      args["--topics"] != "forged-states")
+    return usage("--topics must be command, all, map-reader or forged-states");
   try {
     fg::dds::ParticipantConfig config;
     config.vendor = fg::dds::resolve_vendor(args["--vendor"]);
@@ -102,6 +109,24 @@ int main(int argc, char** argv) {
       while (std::chrono::steady_clock::now() < stop_at) {
         while (reader->take(map)) {
         }
+        std::this_thread::sleep_for(period);
+      }
+      return 0;
+    }
+    if (args["--topics"] == "forged-states") {
+      auto writer = participant->writer<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
+      std::printf("dds_probe: forging %s for %s on domain %d with %s\n", fg::dds::topics::kPlantState, args["--vehicle"].c_str(),
+                  config.domain_id, fg::dds::vendor_name(config.vendor));
+      std::fflush(stdout);
+      fg::dds::PlantState state;
+      state.vehicle_id = args["--vehicle"];
+      state.x.assign(6, 0.0);
+      state.u_applied = {19.62, 0.0};
+      const std::int64_t seqs[] = {std::int64_t{1} << 40, 1000000, 12};
+      for (int i = 0; std::chrono::steady_clock::now() < stop_at; ++i) {
+        state.seq = seqs[i % 3];
+        state.sim_time_s = i % 3 == 2 ? 999.0 : static_cast<double>(state.seq) * 0.05;
+        writer->write(state);
         std::this_thread::sleep_for(period);
       }
       return 0;

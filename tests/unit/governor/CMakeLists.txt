@@ -1,2 +1,3 @@
 fg_unit_test(dds_nmpc_client_test SOURCES dds_nmpc_client_test.cc ${CMAKE_SOURCE_DIR}/services/governor/dds_nmpc_client.cc
              LIBS fg_service_common)
+fg_unit_test(state_sequence_test SOURCES state_sequence_test.cc ${CMAKE_SOURCE_DIR}/services/governor/state_sequence.cc)

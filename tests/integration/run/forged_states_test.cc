@@ -1,0 +1,64 @@
+// A stranger on the domain forges fg/plant/state for the flying vehicle (seq 2^40, seq 10^6, a sim
+// time that is not seq × Ts) while a lockstep `fgctl run` flies Fig. 3: the governor refuses them,
+// counts and logs them, and the flight is the one it would have been without them (the in-process
+// trajectory, to 1e-9). Runs inside this test's private network namespace; domain 171.
+#include "idl/run_summary.pb.h"
+#include "tests/support/fgctl_process.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+
+TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
+  const auto base = std::filesystem::temp_directory_path() / ("forged_states_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  const std::string sim = (base / "sim").string(), run = (base / "run").string();
+  const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
+  const auto s = fg::testing::run_fgctl(FG_FGCTL, "sim --quiet --horizon 5 --scenario " + scenario + " --out " + sim);
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+
+  const pid_t probe = fork();
+  ASSERT_GE(probe, 0);
+  if (probe == 0) {  // the stranger: stops by itself after 60 s
+    execl(FG_DDS_PROBE, FG_DDS_PROBE, "--domain", "171", "--topics", "forged-states", "--period-ms", "5", "--seconds", "60",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --scenario " +
+                                                      scenario + " --out " + run);
+  kill(probe, SIGTERM);
+  waitpid(probe, nullptr, 0);
+  ASSERT_EQ(r.exit_code, 0) << r.output << fg::testing::read_file(run + "/logs/governor.log");
+
+  const fg::record::RunSummary summary = fg::testing::read_summary(run);
+  EXPECT_EQ(summary.safety().violations(), 0);
+  for (const auto& t : summary.targets()) EXPECT_TRUE(t.reached_at_s().has_number_value());
+  const std::string log = fg::testing::read_file(run + "/logs/governor.log");
+  EXPECT_NE(log.find("outside 0..2^31-1"), std::string::npos) << log;
+  // seq 10^6 is refused as a jump ahead of the last step, or, where it came before the first step and
+  // became it, the plant's own states resume the sequence behind it.
+  EXPECT_TRUE(log.find("jumps") != std::string::npos || log.find("Algorithm 1 starts again") != std::string::npos) << log;
+  EXPECT_NE(log.find("is not seq x Ts"), std::string::npos) << log;
+  const auto counted = log.find(" refused out of sequence");
+  ASSERT_NE(counted, std::string::npos) << log;
+  EXPECT_NE(log.substr(log.rfind(", ", counted) + 2, counted - log.rfind(", ", counted) - 2), "0") << log;
+
+  const auto flown = fg::testing::states_and_inputs(run + "/trajectory.csv");
+  const auto reference = fg::testing::states_and_inputs(sim + "/trajectory.csv");
+  ASSERT_EQ(flown.size(), reference.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < reference.size(); ++k)
+    for (std::size_t j = 2; j < reference[k].size(); ++j) worst = std::max(worst, std::abs(flown[k][j] - reference[k][j]));
+  EXPECT_LT(worst, 1e-9);
+  std::filesystem::remove_all(base);
+}
+
+}  // namespace
