@@ -47,8 +47,8 @@ class FgNmpc final : public Controller<Model> {
   // `budget`: the NMPC deadline measured from the request (infinite by default: lockstep).
   FgNmpc(const TerminalLaw<Model>& law, const geometry::ObstacleMap& map, const GovernorTuning& tuning,
          nmpc::NmpcClient<Model>& client, int horizon, Clock::duration budget = Clock::duration::max())
-      : law_(&law), schedule_(tuning), dsm_(law, map, tuning), steering_(law.model(), map, tuning),
-        client_(&client), horizon_(horizon), budget_(budget) {}
+      : law_(&law), map_(&map), obstacle_margin_(tuning.obstacle_margin), schedule_(tuning), dsm_(law, map, tuning),
+        steering_(law.model(), map, tuning), client_(&client), horizon_(horizon), budget_(budget) {}
 
   void set_known_region(const Eigen::Vector3d& centre, double radius) override { dsm_.set_known_region(centre, radius); }
 
@@ -162,6 +162,19 @@ class FgNmpc final : public Controller<Model> {
                        [&](const State& s) { return dsm_.region_margin(plant.position(s)) >= 0.0; });
   }
 
+  // Beyond the paper, with line 23: the NMPC's nodes ξ(1..N|k) keep the robustness margin to every
+  // obstacle (to kNodeMarginTolerance). The OCP's obstacle rows are softened by slacks (28), so a
+  // solution may cut into the margin, or through it (seen: 0.3 mm into an ellipse with N = 20); the
+  // margin at the nodes is what covers the path between them.
+  static constexpr double kNodeMarginTolerance = 1e-3;
+  bool clear_of_obstacles(const Trajectory<Model>& solution) const {
+    if (map_->size() == 0) return true;
+    const auto& plant = law_->model().continuous();
+    return std::all_of(solution.states.begin() + 1, solution.states.end(), [&](const State& s) {
+      return map_->min_distance(plant.position(s)) >= obstacle_margin_ - kNodeMarginTolerance;
+    });
+  }
+
   // Whether this step runs in the degraded mode: enough consecutive failures, and the PSC from x(k)
   // under v(k−1) proven safe (record.dsm = Δ(x(k), v(k−1)) >= 0); until then the POSS backup flies.
   bool degraded(const State& x, StepRecord& record) {
@@ -178,7 +191,7 @@ class FgNmpc final : public Controller<Model> {
     record.dsm_candidate = dsm_.evaluate(candidate->states.back(), v);  // line 23
     record.candidate_evaluated = true;
     const bool inside = inside_between_nodes(solution, *candidate, between_nodes);
-    return record.dsm_candidate.value >= 0.0 && inside && inside_known_region(solution);
+    return record.dsm_candidate.value >= 0.0 && inside && inside_known_region(solution) && clear_of_obstacles(solution);
   }
 
   // Which part of Algorithm 1 a step between begin() and finish() is in.
@@ -234,7 +247,8 @@ class FgNmpc final : public Controller<Model> {
                       : between_nodes < kBetweenNodesTolerance
                           ? "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
                                 " to a state bound < " + std::to_string(kBetweenNodesTolerance)
-                          : "candidate xi leaves the known region";
+                      : !clear_of_obstacles(reply.solution) ? "candidate xi within the obstacle margin at a node"
+                                                            : "candidate xi leaves the known region";
     } else {
       record.decision = Decision::kSolverFailed;
       record.reason = reply.reason;
@@ -330,6 +344,8 @@ class FgNmpc final : public Controller<Model> {
   }
 
   const TerminalLaw<Model>* law_;
+  const geometry::ObstacleMap* map_;
+  double obstacle_margin_;
   KappaSchedule schedule_;
   DynamicSafetyMargin<Model> dsm_;
   ReferenceSteering<Model> steering_;
