@@ -9,6 +9,7 @@
 #include "services/fgctl/fault_plan.h"
 #include "services/fgctl/process.h"
 #include "services/fgctl/run_outputs_writer.h"
+#include "services/fgctl/supervisor.h"
 #include "services/fgctl/topic_tap.h"
 
 #include <algorithm>
@@ -214,6 +215,7 @@ int run_command(int argc, char** argv, int first) {
                   {"log-level", "LEVEL", "the services' log level", "info"},
                   {"recorder-sched", "CLASS", "scheduling class of fgctl's own threads (the recorder, the mission): batch, whose wake-ups never preempt a service, or normal", "batch"},
                   {"loop-priority", "P", "SCHED_FIFO priority of the control loop, plant_sim and the governor both (nmpc and perception keep fgctl's class); 0: none (default: 20 real time, 0 lockstep)", ""},
+                  {"restart", "POLICY", "a service other than the plant that exits unasked: on-failure (started again, with a backoff, at most 5 times) or no (the run ends)", "on-failure"},
                   {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
                   {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
                   {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
@@ -295,6 +297,10 @@ int run_command(int argc, char** argv, int first) {
     plan[2].extra.insert(plan[2].extra.end(), {"--rt-priority", std::to_string(loop_priority)});
   }
   for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-window", "inject-seed"}) forward(args, name, &plan[3].extra);
+  const std::string restart = args.get("restart");
+  if (restart != "on-failure" && restart != "no") throw cli::UsageError("fgctl run: --restart: '" + restart + "' (known: on-failure, no)");
+  RestartPolicy restart_policy;
+  restart_policy.on_failure = restart == "on-failure";
   const int replicas = args.get_int("nmpc-replicas");
   if (replicas < 1 || replicas > 8) throw cli::UsageError("fgctl run: --nmpc-replicas must be in 1..8");
   for (int i = 2; i <= replicas; ++i) plan.push_back({"nmpc" + std::to_string(i), "fg_nmpc", plan[3].vendor, {}});
@@ -395,6 +401,7 @@ int run_command(int argc, char** argv, int first) {
                  d.controller.c_str(), d.horizon, d.mode.c_str(), d.vendor.c_str(), static_cast<long long>(steps),
                  out_dir.c_str());
 
+  Supervisor supervisor(restart_policy);
   const auto started = Clock::now();
   auto last_progress = started;
   std::string stopped_because;
@@ -410,15 +417,31 @@ int run_command(int argc, char** argv, int first) {
     if (k >= steps) stopped_because = "completed";
     else if (services::stop_requested()) stopped_because = "interrupted";
     else if (std::chrono::duration<double>(Clock::now() - started).count() > timeout_s) stopped_because = "timed out";
-    for (auto& child : children)
-      if (stopped_because.empty() && !child->running() && !injector.is_down(child->name())) {
-        if (child->name() == "plant_sim" && child->exit_code() == 0) {
+    const double flight_s = static_cast<double>(std::max<std::int64_t>(k, 0)) * ts;
+    for (auto& child : children) {
+      if (!stopped_because.empty() || child->running() || injector.is_down(child->name()) || supervisor.waiting(child->name()))
+        continue;
+      if (child->name() == "plant_sim") {  // the vehicle: its exit ends the flight
+        if (child->exit_code() == 0) {
           if (!plant_done_at) plant_done_at = Clock::now();
           else if (Clock::now() - *plant_done_at > 2s) stopped_because = "the plant finished";
         } else {
-          stopped_because = child->name() + " exited with code " + std::to_string(child->exit_code());
+          stopped_because = "plant_sim " + Supervisor::describe_exit(child->exit_code());
         }
+      } else {  // the flight goes on; the service comes back unless the policy says no
+        const bool again = supervisor.exited(child->name(), child->exit_code(), flight_s, Clock::now());
+        std::fprintf(stderr, "run: t = %.2f s: %s %s%s\n", flight_s, child->name().c_str(),
+                     Supervisor::describe_exit(child->exit_code()).c_str(),
+                     again ? "; starting it again" : restart_policy.on_failure ? "; restart limit reached" : "");
+        if (!again) stopped_because = child->name() + " " + Supervisor::describe_exit(child->exit_code());
       }
+    }
+    for (const std::string& service : supervisor.due(Clock::now())) {
+      const std::size_t i = index_of(service);
+      children[i] = start(i);
+      supervisor.restarted(service, flight_s);
+      if (!quiet) std::fprintf(stderr, "run: t = %.2f s: %s started again (pid %d)\n", flight_s, service.c_str(), children[i]->pid());
+    }
     if (!quiet && Clock::now() - last_progress > 1s) {
       last_progress = Clock::now();
       std::fprintf(stderr, "run: t = %6.2f s of %.2f s (step %lld/%lld), %llu samples recorded\n",
@@ -450,7 +473,7 @@ int run_command(int argc, char** argv, int first) {
     std::cerr << "fgctl run: no plant state was received (" << stopped_because << "); see " << out_dir << "/logs/\n";
     return cli::kFailure;
   }
-  const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir);
+  const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir, supervisor.events());
   if (run.foreign_states() > 0)
     std::cerr << "fgctl run: " << run.foreign_states() << " recorded plant states were not the plant's (seq or sim time "
               << "outside the run): someone else writes fg/plant/state on domain " << domain << "; left out\n";

@@ -27,9 +27,18 @@ std::string vendor_label(const record::RecordHeader& header) {
 }
 
 record::RunSummary write_run_outputs(const services::RunAssembler& run, const config::LoadedScenario& scenario,
-                                     const RunDescription& d, const std::string& out_dir) {
+                                     const RunDescription& d, const std::string& out_dir,
+                                     const std::vector<ServiceEvent>& events) {
   std::filesystem::create_directories(out_dir);
-  const record::RunSummary summary = run.summary(scenario, d.controller, d.horizon, d.mode, d.vendor);
+  record::RunSummary summary = run.summary(scenario, d.controller, d.horizon, d.mode, d.vendor);
+  for (const auto& e : events) {
+    auto* out = summary.add_service_events();
+    out->set_service(e.service);
+    out->set_exit(e.exit);
+    out->set_at_s(e.at_s);
+    if (e.restarted_at_s) out->mutable_restarted_at_s()->set_number_value(*e.restarted_at_s);
+    else out->mutable_restarted_at_s()->set_null_value(google::protobuf::NULL_VALUE);
+  }
   record::write_summary_json(summary, out_dir + "/summary.json");
   record::write_trajectory_csv<services::Model>(run.result(scenario), out_dir + "/trajectory.csv");
   return summary;

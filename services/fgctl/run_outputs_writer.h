@@ -4,8 +4,10 @@
 #include "common/config/scenario.h"
 #include "common/record/topic_record.h"
 #include "services/common/run_assembly.h"
+#include "services/fgctl/supervisor.h"
 
 #include <string>
+#include <vector>
 
 namespace fg::fgctl {
 
@@ -20,9 +22,11 @@ struct RunDescription {
 // ("governor=cyclonedds,nmpc=fastdds,..."), from a record header (fgctl's own is left out).
 std::string vendor_label(const record::RecordHeader& header);
 
-// Writes summary.json and trajectory.csv into out_dir and returns the summary.
+// Writes summary.json (with `events`: the services that exited unasked) and trajectory.csv into
+// out_dir and returns the summary.
 record::RunSummary write_run_outputs(const services::RunAssembler& run, const config::LoadedScenario& scenario,
-                                     const RunDescription& description, const std::string& out_dir);
+                                     const RunDescription& description, const std::string& out_dir,
+                                     const std::vector<ServiceEvent>& events = {});
 
 // Runs scripts/report.py on out_dir (figures/); false (with a message on stderr) when it cannot.
 bool write_figures(const std::string& out_dir, bool quiet);

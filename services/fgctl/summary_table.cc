@@ -28,6 +28,15 @@ void print_summary(const record::RunSummary& s, const std::string& out_dir) {
   std::printf("(* inadmissible target: r* is the closest point of R_delta)\n");
   if (std::any_of(s.targets().begin(), s.targets().end(), [](const auto& t) { return t.r_star_tie(); }))
     std::printf("(~ several points of R_delta as close: r* is the one nearest to v when r was requested)\n");
+  for (const auto& e : s.service_events()) {
+    if (e.restarted_at_s().has_number_value())
+      std::printf("service: %s %s at t = %.2f s, started again at t = %.2f s\n", e.service().c_str(), e.exit().c_str(), e.at_s(),
+                  e.restarted_at_s().number_value());
+    else
+      std::printf("service: %s %s at t = %.2f s, not started again\n", e.service().c_str(), e.exit().c_str(), e.at_s());
+  }
+  if (s.foreign_states() > 0)
+    std::printf("foreign: %lld recorded plant states were not the plant's, left out\n", static_cast<long long>(s.foreign_states()));
   std::printf("cost J_cum_cl (31) %.1f; against the target %.1f\n", s.cost().j_cum_cl(), s.cost().j_cum_cl_target());
   const auto& g = s.timing_ms().governor();
   const auto& c = s.timing_ms().nmpc();
