@@ -291,6 +291,7 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   check.require(t.nf_static_margin() > 0.0 && t.nf_static_margin() < t.nf_influence(), at(t, "nf_static_margin", tp),
                 "need 0 < nf_static_margin < nf_influence");
   check.require(t.nf_circulation() >= 0.0, at(t, "nf_circulation", tp), "must be >= 0 (its sign is chosen per obstacle)");
+  check.require(t.nf_boundary_circulation() >= 0.0, at(t, "nf_boundary_circulation", tp), "must be >= 0");
   check.require(t.static_box_margin_fraction() >= 0.0 && t.static_box_margin_fraction() < 1.0,
                 at(t, "static_box_margin_fraction", tp), "must be in [0, 1)");
   at_least(t.model_substeps(), 1, "model_substeps");
@@ -320,6 +321,7 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   g.nf_influence = t.nf_influence();
   g.nf_static_margin = t.nf_static_margin();
   g.nf_circulation = t.nf_circulation();
+  g.nf_boundary_circulation = t.nf_boundary_circulation();
   switch (t.nf_mode()) {
     case WORST_CASE_OBSTACLE: g.nf_mode = control::NavigationFieldMode::kWorstCase; break;
     case SUM_OVER_OBSTACLES: g.nf_mode = control::NavigationFieldMode::kSummed; break;

@@ -44,6 +44,9 @@ struct GovernorTuning {
   double nf_static_margin = 0.07;  // δ_o [m]: also the obstacle part of V_δ (4)
   double nf_circulation = 0.2;     // |α|; its sign is chosen per obstacle
   NavigationFieldMode nf_mode = NavigationFieldMode::kCommittedSide;
+  // Beyond the paper, the committed-side mode: the circulation round a blocking obstacle (the paper's
+  // |α| by default; docs/RESULTS.md has 0.5 measured beside it).
+  double nf_boundary_circulation = 0.2;
   // V_δ (4) for box-constrained outputs: m_y(v) inside the boxes shrunk about their centre by δ.
   double static_box_margin_fraction = 0.07;
 };

@@ -23,7 +23,7 @@ constexpr int kSegmentSearchIterations = 40;  // golden-section steps: (0.618)^4
 
 NavigationField::NavigationField(const GovernorTuning& tuning)
     : eta_(tuning.nf_smoothing), zeta_(tuning.nf_influence), delta_(tuning.nf_static_margin),
-      alpha_(tuning.nf_circulation), mode_(tuning.nf_mode) {}
+      alpha_(tuning.nf_circulation), boundary_alpha_(tuning.nf_boundary_circulation), mode_(tuning.nf_mode) {}
 
 void NavigationField::reset() {
   commitments_.clear();
@@ -219,10 +219,10 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
   Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ().cross(normal);
   if (tangent.norm() < 1e-9) tangent = Eigen::Vector3d::UnitX().cross(normal);
   tangent = side * tangent.normalized();
-  // Circulation α in the committed sense, plus whatever of the attraction pulls against it: a
+  // Circulation in the committed sense, plus whatever of the attraction pulls against it: a
   // circulation weaker than the attraction's tangential part only moves the equilibrium on a face.
   const double against = std::min(parts.attraction.dot(tangent), 0.0);
-  parts.circulation = (alpha_ * near_goal - against) * tangent;
+  parts.circulation = (boundary_alpha_ * near_goal - against) * tangent;
 }
 
 // The sense (+1 counter-clockwise about +z, −1 clockwise) of the shorter way from v round the

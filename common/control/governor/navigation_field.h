@@ -16,9 +16,11 @@
 // round the blocking clusters' silhouette toward r*; it is kept (hysteresis) while v stays within ζ
 // of that obstacle and r* is unchanged. The circulation is the tangent of those obstacles' weighted
 // normals in the nearest one's sense, so that in a notch between two of them it points along both,
-// and it cancels the part of the attraction that pulls against that sense. Repulsion is (25)'s, plus
-// that of the other obstacles of the blocking clusters near v. Where nothing blocks but r* lies on
-// the boundary v is on (an inadmissible r), circulation leads along it toward r*.
+// and it cancels the part of the attraction that pulls against that sense; its gain is
+// nf_boundary_circulation (by default |α|; a larger one goes round faster, README).
+// Repulsion is (25)'s, plus that of the other obstacles of the blocking clusters near v. Where
+// nothing blocks but r* lies on the boundary v is on (an inadmissible r), circulation leads along it
+// toward r*, with |α|.
 // The field is planar (the plane z = 0, circulation about +z), as the paper's is.
 #include "common/control/tuning.h"
 #include "common/geometry/obstacle_map.h"
@@ -83,7 +85,7 @@ class NavigationField {
   // version.
   int cluster(const geometry::ObstacleMap& map, int obstacle);
 
-  double eta_, zeta_, delta_, alpha_;
+  double eta_, zeta_, delta_, alpha_, boundary_alpha_;
   NavigationFieldMode mode_;
   std::vector<Commitment> commitments_;
   Eigen::Vector3d committed_goal_ = Eigen::Vector3d::Constant(1e300);  // the r* they were made for
