@@ -85,7 +85,7 @@ double gap(const geometry::ObstacleSpec& a, const geometry::ObstacleSpec& b) {
 
 class Generator {
  public:
-  Generator(WorldKind kind, std::uint64_t seed) : kind_(kind), random_(seed) {}
+  explicit Generator(std::uint64_t seed) : random_(seed) {}
 
   double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(random_); }
   int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(random_); }
@@ -137,7 +137,6 @@ class Generator {
     return circle(c, 0.5);
   }
 
-  WorldKind kind_;
   std::mt19937_64 random_;
 };
 
@@ -186,7 +185,7 @@ ArrivalWorld generate_arrival_world(WorldKind kind, std::uint64_t seed, double s
   const double delta = defaults.governor.nf_static_margin;
   const double speed = defaults.vehicle.lateral_speed_max;
   const double width = 2.0 * (radius + delta);  // what a gap must leave for V_δ to pass through it
-  Generator g(kind, seed);
+  Generator g(seed);
   for (int attempt = 0; attempt < 50; ++attempt) {
     std::vector<Shape> placed;
     if (kind == WorldKind::kWalls) {

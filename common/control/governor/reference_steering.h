@@ -44,16 +44,17 @@ class ReferenceSteering {
 
   // Lines 11-18 from v(k−1) toward r(k), with Δ⁺ and the guess κ(k) of line 12.
   ReferenceGuess guess(const Eigen::Vector3d& v_previous, const Eigen::Vector3d& r, double dsm_plus, double kappa) {
-    last_field_ = field_.evaluate(v_previous, r, goal(v_previous, r), *map_);  // line 11
+    const Eigen::Vector3d rho = field_.evaluate(v_previous, r, goal(v_previous, r), *map_).total();  // line 11
     auto in_v_delta = [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); };  // line 15
-    if (!committed()) return guess_reference(v_previous, r, dsm_plus, last_field_.total(), kappa, tuning_, schedule_, in_v_delta);
-    return guess_reference(v_previous, r, dsm_plus, last_field_.total(), kappa, tuning_, schedule_, in_v_delta,
+    if (!committed()) return guess_reference(v_previous, r, dsm_plus, rho, kappa, tuning_, schedule_, in_v_delta);
+    return guess_reference(v_previous, r, dsm_plus, rho, kappa, tuning_, schedule_, in_v_delta,
                            [&](const Eigen::Vector3d& v, const Eigen::Vector3d& step) {
                              return projection_.project(v, step, *map_).step;
                            });
   }
 
-  // The field's goal: r, or (committed-side mode) r*.
+ private:
+  // The field's goal: r, or (committed-side mode) r*, recomputed when r or the map changes.
   const Eigen::Vector3d& goal(const Eigen::Vector3d& v_previous, const Eigen::Vector3d& r) {
     if (!committed()) return r;
     if (target_version_ != map_->version() || (r - target_r_).norm() > 0.0) {
@@ -66,10 +67,6 @@ class ReferenceSteering {
     return target_;
   }
 
-  const NavigationFieldParts& last_field() const { return last_field_; }
-  const StaticAdmissibility<Model>& admissibility() const { return admissible_; }
-
- private:
   bool committed() const { return tuning_.nf_mode == NavigationFieldMode::kCommittedSide; }
   Reference to_reference(const Eigen::Vector3d& p) const { return model_->continuous().reference_from_position(p); }
 
@@ -80,8 +77,7 @@ class ReferenceSteering {
   StaticAdmissibility<Model> admissible_;
   NavigationField field_;
   FeasibleStepProjection projection_;
-  NavigationFieldParts last_field_;
-  Eigen::Vector3d target_r_ = Eigen::Vector3d::Zero(), target_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_r_ = Eigen::Vector3d::Zero(), target_ = Eigen::Vector3d::Zero();  // r, and its goal
   std::uint64_t target_version_ = std::numeric_limits<std::uint64_t>::max();
 };
 
