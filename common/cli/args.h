@@ -15,6 +15,7 @@ enum ExitCode : int {
   kUsage = 2,            // bad command line
   kBadInput = 3,         // a bad scenario or other input file
   kSafetyViolated = 4,   // the run completed, but a constraint was violated
+  kDomainTaken = 5,      // the DDS domain asked for is in use by another system (fgctl run --domain)
 };
 
 class UsageError : public std::runtime_error {

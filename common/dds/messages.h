@@ -39,6 +39,7 @@ using Vec3 = std::array<double, 3>;
 
 struct PlantState {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   double sim_time_s = 0.0;
   std::vector<double> x;
@@ -47,6 +48,7 @@ struct PlantState {
 
 struct ControlCommand {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   std::vector<double> u;
   Vec3 v{};
@@ -55,6 +57,7 @@ struct ControlCommand {
 
 struct TargetReference {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   Vec3 r{};
   double requested_at_s = 0.0;
@@ -72,6 +75,7 @@ struct Obstacle {
 
 struct ObstacleMap {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::uint64_t version = 0;
   double vehicle_radius = 0.0;
   std::vector<Obstacle> obstacles;
@@ -81,6 +85,7 @@ struct ObstacleMap {
 
 struct NmpcRequest {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   std::uint64_t map_version = 0;
   std::int32_t horizon = 0;
@@ -95,6 +100,7 @@ struct NmpcRequest {
 
 struct NmpcSolution {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   SolverStatus status = SolverStatus::kRejected;
   bool solved = false;
@@ -125,6 +131,7 @@ struct DsmParts {
 
 struct GovernorStatus {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   Vec3 v{};
   Vec3 r{};
@@ -145,6 +152,7 @@ struct GovernorStatus {
 
 struct SafetyStatus {
   std::string vehicle_id;
+  std::uint64_t run_id = 0;  // stamped by the writer's participant (ParticipantConfig::run_id)
   std::int64_t seq = 0;
   double sim_time_s = 0.0;
   double min_clearance_m = 0.0;

@@ -61,6 +61,13 @@ struct ParticipantConfig {
   // loopback-only, no-multicast default (deploy/dds/ holds the same as files).
   std::string config_file;
   std::string name = "fgnmpc";
+  // The run this participant belongs to (fgctl run draws one per run; 0: none, as for the tools).
+  // Non-zero: every writer stamps it on each sample (the message's run_id is overwritten), and
+  // every reader drops samples of another run, counted in ReaderStatus::other_run. Sent in USER_DATA.
+  std::uint64_t run_id = 0;
+  // fgctl run's claim of its domain: when the run began (Unix ns), sent in USER_DATA, so that two
+  // runs that meet while each chooses a domain agree which one stays (the earlier claim). 0: none.
+  std::int64_t domain_claim_ns = 0;
 };
 
 // Counters since creation; polled, never reset.
@@ -79,6 +86,7 @@ struct ReaderStatus {
   std::uint64_t deadline_missed = 0;     // requested deadline missed
   std::uint64_t liveliness_lost = 0;     // times a matched writer went not-alive
   std::uint64_t sample_lost = 0;
+  std::uint64_t other_run = 0;           // samples of another run (ParticipantConfig::run_id) dropped
   std::string last_rejection;            // why the last rejected sample was dropped
 };
 
@@ -149,16 +157,32 @@ class Reader {
   std::unique_ptr<detail::ReaderBackend> backend_;
 };
 
+// What every fgnmpc participant says of itself in its USER_DATA:
+// "fgnmpc host=NAME pid=N run=HEX claim=NS" (run and claim 0 when it has none).
+struct ParticipantIdentity {
+  std::string host;
+  int process_id = 0;
+  std::uint64_t run_id = 0;
+  std::int64_t domain_claim_ns = 0;
+};
+std::string encode_identity(const ParticipantIdentity& identity);
+// A run id as 16 hex digits, and back (empty: not 1..16 hex digits).
+std::string run_id_text(std::uint64_t run_id);
+std::optional<std::uint64_t> parse_run_id(std::string_view text);
+// The identity of this process with the config's run and claim.
+ParticipantIdentity own_identity(const ParticipantConfig& config);
+// Empty when the bytes are not an fgnmpc identity.
+std::optional<ParticipantIdentity> parse_identity(const std::string& user_data);
+
 // What built-in discovery (SPDP/SEDP) knows of the domain's other participants and their endpoints,
 // whichever vendor they use. The vendor is the RTPS vendor id in the first two bytes of the GUID
-// prefix (Cyclone DDS 0x0110, Fast DDS 0x010f). host and process_id come from the USER_DATA every
-// fgnmpc participant sends (participant_identity below); other participants leave them empty.
+// prefix (Cyclone DDS 0x0110, Fast DDS 0x010f). identity is the USER_DATA every fgnmpc participant
+// sends; other participants have none.
 struct DiscoveredParticipant {
   std::string guid_prefix;  // 24 hex digits
   std::string name;         // ENTITY_NAME (ParticipantConfig::name), empty when not sent
   std::string vendor;       // "cyclonedds", "fastdds", else "vendor 0xNNNN"
-  std::string host;
-  int process_id = 0;       // 0: unknown
+  std::optional<ParticipantIdentity> identity;
 };
 
 struct DiscoveredEndpoint {
@@ -174,10 +198,6 @@ struct DiscoveredEndpoint {
 // The vendor name of an RTPS vendor id (the GUID prefix's first two bytes).
 std::string rtps_vendor_name(std::uint8_t high, std::uint8_t low);
 
-// The USER_DATA of every fgnmpc participant ("fgnmpc host=NAME pid=N"), and its parser: false when
-// the bytes are not of that form.
-std::string participant_identity();
-bool parse_participant_identity(const std::string& user_data, std::string* host, int* process_id);
 
 struct ReaderOptions {
   ReaderOptions() = default;

@@ -153,6 +153,7 @@ std::string errno_text() { return std::strerror(errno); }
 
 void to_proto(const dds::PlantState& in, PlantState* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   out->set_sim_time_s(in.sim_time_s);
   copy_vector(in.x, out->mutable_x());
@@ -161,6 +162,7 @@ void to_proto(const dds::PlantState& in, PlantState* out) {
 
 void to_proto(const dds::ControlCommand& in, ControlCommand* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   copy_vector(in.u, out->mutable_u());
   copy_array(in.v, out->mutable_v());
@@ -169,6 +171,7 @@ void to_proto(const dds::ControlCommand& in, ControlCommand* out) {
 
 void to_proto(const dds::TargetReference& in, TargetReference* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   copy_array(in.r, out->mutable_r());
   out->set_requested_at_s(in.requested_at_s);
@@ -176,6 +179,7 @@ void to_proto(const dds::TargetReference& in, TargetReference* out) {
 
 void to_proto(const dds::ObstacleMap& in, ObstacleMap* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_version(in.version);
   out->set_vehicle_radius(in.vehicle_radius);
   out->mutable_obstacles()->Reserve(static_cast<int>(in.obstacles.size()));
@@ -186,6 +190,7 @@ void to_proto(const dds::ObstacleMap& in, ObstacleMap* out) {
 
 void to_proto(const dds::NmpcRequest& in, NmpcRequest* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   out->set_map_version(in.map_version);
   out->set_horizon(in.horizon);
@@ -200,6 +205,7 @@ void to_proto(const dds::NmpcRequest& in, NmpcRequest* out) {
 
 void to_proto(const dds::NmpcSolution& in, NmpcSolution* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   out->set_status(static_cast<SolverStatus>(in.status));
   out->set_solved(in.solved);
@@ -218,6 +224,7 @@ void to_proto(const dds::NmpcSolution& in, NmpcSolution* out) {
 
 void to_proto(const dds::GovernorStatus& in, GovernorStatus* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   copy_array(in.v, out->mutable_v());
   copy_array(in.r, out->mutable_r());
@@ -238,6 +245,7 @@ void to_proto(const dds::GovernorStatus& in, GovernorStatus* out) {
 
 void to_proto(const dds::SafetyStatus& in, SafetyStatus* out) {
   out->set_vehicle_id(in.vehicle_id);
+  out->set_run_id(in.run_id);
   out->set_seq(in.seq);
   out->set_sim_time_s(in.sim_time_s);
   out->set_min_clearance_m(in.min_clearance_m);
@@ -249,6 +257,7 @@ void to_proto(const dds::SafetyStatus& in, SafetyStatus* out) {
 
 void from_proto(const PlantState& in, dds::PlantState* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->sim_time_s = in.sim_time_s();
   copy_vector(in.x(), &out->x);
@@ -257,6 +266,7 @@ void from_proto(const PlantState& in, dds::PlantState* out) {
 
 void from_proto(const ControlCommand& in, dds::ControlCommand* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   copy_vector(in.u(), &out->u);
   copy_array(in.v(), &out->v, "ControlCommand.v");
@@ -265,6 +275,7 @@ void from_proto(const ControlCommand& in, dds::ControlCommand* out) {
 
 void from_proto(const TargetReference& in, dds::TargetReference* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   copy_array(in.r(), &out->r, "TargetReference.r");
   out->requested_at_s = in.requested_at_s();
@@ -272,6 +283,7 @@ void from_proto(const TargetReference& in, dds::TargetReference* out) {
 
 void from_proto(const ObstacleMap& in, dds::ObstacleMap* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->version = in.version();
   out->vehicle_radius = in.vehicle_radius();
   out->obstacles.resize(static_cast<std::size_t>(in.obstacles_size()));
@@ -284,6 +296,7 @@ void from_proto(const ObstacleMap& in, dds::ObstacleMap* out) {
 
 void from_proto(const NmpcRequest& in, dds::NmpcRequest* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->map_version = in.map_version();
   out->horizon = in.horizon();
@@ -298,6 +311,7 @@ void from_proto(const NmpcRequest& in, dds::NmpcRequest* out) {
 
 void from_proto(const NmpcSolution& in, dds::NmpcSolution* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->status = enum_from<dds::SolverStatus>(in.status(), dds::kSolverStatusCount, "NmpcSolution.status");
   out->solved = in.solved();
@@ -316,6 +330,7 @@ void from_proto(const NmpcSolution& in, dds::NmpcSolution* out) {
 
 void from_proto(const GovernorStatus& in, dds::GovernorStatus* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   copy_array(in.v(), &out->v, "GovernorStatus.v");
   copy_array(in.r(), &out->r, "GovernorStatus.r");
@@ -336,6 +351,7 @@ void from_proto(const GovernorStatus& in, dds::GovernorStatus* out) {
 
 void from_proto(const SafetyStatus& in, dds::SafetyStatus* out) {
   out->vehicle_id = in.vehicle_id();
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->sim_time_s = in.sim_time_s();
   out->min_clearance_m = in.min_clearance_m();

@@ -127,6 +127,7 @@ std::vector<cli::OptionSpec> standard_options() {
           {"dds-vendor", "NAME", "cyclonedds | fastdds (default: $FG_DDS_VENDOR, else cyclonedds)", ""},
           {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
           {"vehicle", "ID", "vehicle id (the key of every topic)", "uav0"},
+          {"run-id", "HEX", "the run's identity (1..16 hex digits; fgctl run passes its own): stamped on every sample written, samples of another run dropped and counted; 0: none, samples of any run taken", "0"},
           {"log-level", "LEVEL", "error | warn | info | debug", "info"},
           {"rt-priority", "P", "run the service in SCHED_FIFO at priority P (1..99), all but the DDS vendor's housekeeping threads; 0: the class it was started in", "0"}};
 }
@@ -149,6 +150,13 @@ dds::QosOptions unwatched_reader_options() {
   return o;
 }
 
+void log_other_runs(std::initializer_list<std::pair<const char*, dds::ReaderStatus>> readers) {
+  for (const auto& [topic, status] : readers)
+    if (status.other_run > 0)
+      FG_LOG_WARN("%llu samples of another run on %s ignored (not this run's id): another system writes on this domain",
+                  static_cast<unsigned long long>(status.other_run), topic);
+}
+
 ServiceContext make_context(const cli::Args& args, const std::string& service) {
   Log::configure(service, Log::parse_level(args.get("log-level")));
   const int rt_priority = args.get_int("rt-priority");
@@ -165,6 +173,9 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
   pc.vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
   pc.config_file = args.get("dds-config");
   pc.name = service;
+  const std::optional<std::uint64_t> run_id = dds::parse_run_id(args.get("run-id"));
+  if (!run_id) throw cli::UsageError("--run-id: '" + args.get("run-id") + "' is not 1..16 hex digits");
+  pc.run_id = *run_id;
   c.participant = dds::Participant::create(pc);
   if (in_fifo) {
     const std::vector<std::string> housekeeping = c.participant->housekeeping_threads();
@@ -178,8 +189,8 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
     if (const auto unseen = leave_fifo_class(housekeeping, std::chrono::seconds(1)); !unseen.empty())
       FG_LOG_WARN("housekeeping threads not found within 1 s, or not moved: %s", listed(unseen).c_str());
   }
-  FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s", c.scenario.name.c_str(), pc.domain_id,
-              dds::vendor_name(pc.vendor), c.vehicle_id.c_str());
+  FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s, run %s", c.scenario.name.c_str(), pc.domain_id,
+              dds::vendor_name(pc.vendor), c.vehicle_id.c_str(), dds::run_id_text(pc.run_id).c_str());
   return c;
 }
 

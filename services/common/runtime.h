@@ -7,8 +7,10 @@
 
 #include <atomic>
 #include <cstdarg>
+#include <initializer_list>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fg::services {
@@ -56,6 +58,10 @@ dds::QosOptions unwatched_reader_options();
 // Parses the standard options' values: loads the scenario, creates the participant. Throws
 // cli::UsageError (bad flag value), config::ScenarioError (bad scenario), dds::DdsError.
 ServiceContext make_context(const cli::Args& args, const std::string& service);
+
+// Logs (warn) the samples of another run each reader dropped (dds::ReaderStatus::other_run), when
+// any did: a system of another run writes on this domain.
+void log_other_runs(std::initializer_list<std::pair<const char*, dds::ReaderStatus>> readers);
 
 // Runs `body` with the error handling every service main shares: usage errors exit 2, bad files 3,
 // DDS or other failures 1, each with one line naming the problem.

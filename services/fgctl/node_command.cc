@@ -51,20 +51,25 @@ int list_verb(const CommandLine& line) {
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       const auto& n = nodes[i];
       const auto& c = counts[n.guid_prefix];
+      const dds::ParticipantIdentity id = n.identity.value_or(dds::ParticipantIdentity{});
       out += (i ? "," : "") + std::string("{\"name\":") + json_string(n.name) + ",\"vendor\":" + json_string(n.vendor) +
-             ",\"host\":" + json_string(n.host) + ",\"pid\":" + std::to_string(n.process_id) +
+             ",\"host\":" + json_string(id.host) + ",\"pid\":" + std::to_string(id.process_id) +
+             ",\"run_id\":" + json_string(n.identity ? dds::run_id_text(id.run_id) : "") +
              ",\"guid_prefix\":" + json_string(n.guid_prefix) + ",\"writers\":" + std::to_string(c.writers) +
              ",\"readers\":" + std::to_string(c.readers) + ",\"alive\":true}";
     }
     std::cout << out << "]}\n";
     return cli::kOk;
   }
-  std::printf("%-12s %-11s %-16s %8s %7s %7s  %s\n", "NAME", "VENDOR", "HOST", "PID", "WRITERS", "READERS", "GUID PREFIX");
+  std::printf("%-12s %-11s %-16s %8s %-16s %7s %7s  %s\n", "NAME", "VENDOR", "HOST", "PID", "RUN", "WRITERS", "READERS",
+              "GUID PREFIX");
   for (const auto& n : nodes) {
     const auto& c = counts[n.guid_prefix];
-    std::printf("%-12s %-11s %-16s %8s %7d %7d  %s\n", n.name.empty() ? "?" : n.name.c_str(), n.vendor.c_str(),
-                n.host.empty() ? "?" : n.host.c_str(), n.process_id > 0 ? std::to_string(n.process_id).c_str() : "?",
-                c.writers, c.readers, n.guid_prefix.c_str());
+    const dds::ParticipantIdentity id = n.identity.value_or(dds::ParticipantIdentity{});
+    std::printf("%-12s %-11s %-16s %8s %-16s %7d %7d  %s\n", n.name.empty() ? "?" : n.name.c_str(), n.vendor.c_str(),
+                id.host.empty() ? "?" : id.host.c_str(), id.process_id > 0 ? std::to_string(id.process_id).c_str() : "?",
+                n.identity && id.run_id != 0 ? dds::run_id_text(id.run_id).c_str() : "-", c.writers, c.readers,
+                n.guid_prefix.c_str());
   }
   std::fflush(stdout);
   if (nodes.empty()) std::cerr << "fgctl node list: no participants seen on domain " << participant->domain_id() << '\n';

@@ -6,6 +6,7 @@
 #include "common/record/topic_record.h"
 #include "services/common/run_assembly.h"
 #include "services/common/runtime.h"
+#include "services/fgctl/domain_claim.h"
 #include "services/fgctl/fault_plan.h"
 #include "services/fgctl/process.h"
 #include "services/fgctl/run_outputs_writer.h"
@@ -27,6 +28,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <unistd.h>
 
@@ -35,6 +37,19 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+
+// How long discovery is given on a domain before it is judged free: ten times what the claim's
+// Cyclone DDS participant took at most here to find one of either vendor (docs/FAULTS.md).
+constexpr std::chrono::milliseconds kDomainSettle{1000};
+
+// A run's id: 64 random bits, never 0 (0 is "no run").
+std::uint64_t new_run_id() {
+  std::random_device device;
+  for (;;) {
+    const std::uint64_t id = static_cast<std::uint64_t>(device()) << 32 | device();
+    if (id != 0) return id;
+  }
+}
 
 std::string executable_dir() {
   char exe[4096];
@@ -198,7 +213,9 @@ int run_command(int argc, char** argv, int first) {
                   {"horizon", "N", "NMPC horizon N (default: the scenario's)", ""},
                   {"mode", "MODE", "lockstep | realtime", "lockstep"},
                   {"out", "DIR", "output folder", "out/run-<scenario>-<controller>-<time>"},
-                  {"domain", "ID", "DDS domain id", "0"},
+                  {"domain", "ID", "DDS domain id (default: the first of 0..232 where discovery finds no other participant; said on stderr and in summary.json); a given one that is in use is refused unless --join", ""},
+                  {"join", "", "with --domain: fly there even when another system is on it (its samples, of another run id, are left out)", ""},
+                  {"vehicle", "ID", "the vehicle's id (the key of every topic, passed to every service)", "uav0"},
                   {"dds-vendor", "NAME", "vendor of every service and of fgctl ($FG_DDS_VENDOR, else cyclonedds)", ""},
                   {"plant-vendor", "NAME", "vendor of plant_sim (default: --dds-vendor)", ""},
                   {"perception-vendor", "NAME", "vendor of perception", ""},
@@ -237,8 +254,15 @@ int run_command(int argc, char** argv, int first) {
   d.mode = args.get("mode");
   if (d.mode != "lockstep" && d.mode != "realtime")
     throw cli::UsageError("fgctl run: unknown mode '" + d.mode + "' (known: lockstep, realtime)");
-  const int domain = args.get_int("domain");
-  if (domain < 0 || domain > 232) throw cli::UsageError("fgctl run: --domain must be in 0..232");
+  std::optional<int> requested_domain;
+  if (args.has("domain")) {
+    requested_domain = args.get_int("domain");
+    if (*requested_domain < 0 || *requested_domain > 232) throw cli::UsageError("fgctl run: --domain must be in 0..232");
+  }
+  if (args.has("join") && !requested_domain) throw cli::UsageError("fgctl run: --join needs --domain (the domain to join)");
+  const std::string vehicle = args.get("vehicle");
+  if (vehicle.empty() || static_cast<int>(vehicle.size()) > dds::bounds::kMaxVehicleId)
+    throw cli::UsageError("fgctl run: --vehicle must be 1.." + std::to_string(dds::bounds::kMaxVehicleId) + " characters");
   const dds::Vendor base_vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
 
   config::LoadedScenario scenario;
@@ -308,18 +332,42 @@ int run_command(int argc, char** argv, int first) {
   std::vector<std::string> service_names;
   for (const auto& s : plan) service_names.push_back(s.name);
   const std::vector<FaultSpec> faults = parse_fault_specs(fault_texts, service_names);
-  // fgctl's own participant: the recorder and the mission.
+  // fgctl's own participant: the recorder and the mission, and the run's claim of its domain.
   dds::ParticipantConfig pc;
-  pc.domain_id = domain;
   pc.vendor = base_vendor;
   pc.config_file = args.get("dds-config");
   pc.name = "fgctl";
-  const std::string vehicle = "uav0";
+  pc.run_id = new_run_id();
+  pc.domain_claim_ns = system_now_ns();
+  d.run_id = dds::run_id_text(pc.run_id);
+  d.vehicle_id = vehicle;
   // fgctl's own threads (the recorder's DDS readers above all, the mission and the fault injector)
   // in SCHED_BATCH; the services start in the class fgctl had. What it takes off the lockstep cycle
   // is in docs/RESULTS.md (fgctl bench services runs both).
   enter_recorder_class(recorder_batch, "run", quiet);
-  auto participant = dds::Participant::create(pc);
+  DomainChoice claim;
+  try {
+    claim = claim_domain(pc, requested_domain, args.has("join"), 0, kDomainSettle);
+  } catch (const DomainTakenError& e) {
+    std::cerr << "fgctl run: " << e.what() << '\n';
+    return cli::kDomainTaken;
+  }
+  const int domain = claim.participant->domain_id();
+  // The recorder's and the mission's participant: the claim itself when it is of fgctl's vendor.
+  std::unique_ptr<dds::Participant> own;
+  if (base_vendor != claim.participant->vendor()) {
+    dds::ParticipantConfig recorder_config = pc;
+    recorder_config.domain_id = domain;
+    recorder_config.domain_claim_ns = 0;
+    own = dds::Participant::create(recorder_config);
+  }
+  dds::Participant* participant = own ? own.get() : claim.participant.get();
+  d.domain_id = domain;
+  if (!quiet) {
+    for (const auto& passed : claim.passed_over) std::fprintf(stderr, "run: passed over %s\n", passed.c_str());
+    for (const auto& other : claim.joined) std::fprintf(stderr, "run: --join: domain %d already holds %s\n", domain, other.c_str());
+    std::fprintf(stderr, "run: domain %d, run %s, vehicle %s\n", domain, d.run_id.c_str(), vehicle.c_str());
+  }
   TopicTap tap(*participant, vehicle);
   dds::QosOptions target_qos;
   target_qos.history_depth = 16;
@@ -334,6 +382,8 @@ int run_command(int argc, char** argv, int first) {
   header.set_horizon(d.horizon);
   header.set_mode(d.mode);
   header.set_domain_id(domain);
+  header.set_run_id(d.run_id);
+  header.set_vehicle_id(vehicle);
   for (const auto& s : plan) (*header.mutable_vendors())[s.name] = dds::vendor_name(s.vendor);
   d.vendor = vendor_label(header);
   (*header.mutable_vendors())["fgctl"] = dds::vendor_name(base_vendor);
@@ -373,7 +423,7 @@ int run_command(int argc, char** argv, int first) {
     const ServicePlan& s = plan[i];
     std::vector<std::string> argv_child = {bin + "/" + s.binary, "--scenario", scenario.path, "--domain",
                                            std::to_string(domain), "--dds-vendor", dds::vendor_name(s.vendor),
-                                           "--log-level", args.get("log-level")};
+                                           "--log-level", args.get("log-level"), "--vehicle", vehicle, "--run-id", d.run_id};
     if (args.has("dds-config")) {
       argv_child.push_back("--dds-config");
       argv_child.push_back(args.get("dds-config"));
@@ -473,6 +523,9 @@ int run_command(int argc, char** argv, int first) {
     std::cerr << "fgctl run: no plant state was received (" << stopped_because << "); see " << out_dir << "/logs/\n";
     return cli::kFailure;
   }
+  d.other_run_samples = static_cast<std::int64_t>(tap.other_run());
+  if (d.other_run_samples > 0)
+    std::cerr << "fgctl run: " << d.other_run_samples << " samples of another run on domain " << domain << " left out\n";
   const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir, supervisor.events());
   if (run.foreign_states() > 0)
     std::cerr << "fgctl run: " << run.foreign_states() << " recorded plant states were not the plant's (seq or sim time "
@@ -591,6 +644,9 @@ int report_command(int argc, char** argv, int first) {
     d.horizon = header.horizon();
     d.mode = header.mode();
     d.vendor = vendor_label(header);
+    d.run_id = header.run_id();
+    d.domain_id = header.domain_id();
+    d.vehicle_id = header.vehicle_id();
     // The run may have flown longer than the scenario (--duration): only the step counter bounds seq.
     run.expect(scenario.governor.sample_time, std::numeric_limits<int>::max());
     record::Sample sample;

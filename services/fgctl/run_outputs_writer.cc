@@ -31,6 +31,10 @@ record::RunSummary write_run_outputs(const services::RunAssembler& run, const co
                                      const std::vector<ServiceEvent>& events) {
   std::filesystem::create_directories(out_dir);
   record::RunSummary summary = run.summary(scenario, d.controller, d.horizon, d.mode, d.vendor);
+  summary.set_run_id(d.run_id);
+  summary.set_domain_id(d.domain_id);
+  summary.set_vehicle_id(d.vehicle_id);
+  summary.set_other_run_samples(d.other_run_samples);
   for (const auto& e : events) {
     auto* out = summary.add_service_events();
     out->set_service(e.service);

@@ -6,6 +6,7 @@
 #include "services/common/run_assembly.h"
 #include "services/fgctl/supervisor.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,11 @@ struct RunDescription {
   int horizon = 5;
   std::string mode = "lockstep";
   std::string vendor = "cyclonedds";
+  // Distributed runs (RunSummary's fields of the same names); empty or 0 elsewhere.
+  std::string run_id;
+  int domain_id = 0;
+  std::string vehicle_id;
+  std::int64_t other_run_samples = 0;
 };
 
 // The vendor of the services ("cyclonedds"), or each one's when they differ

@@ -10,6 +10,8 @@ void print_summary(const record::RunSummary& s, const std::string& out_dir) {
   std::printf("scenario %s, controller %s, N = %d, %ld steps of %.3f s, %s%s%s\n", s.scenario().c_str(),
               s.controller().c_str(), s.horizon(), static_cast<long>(s.steps()), s.ts_s(), s.mode().c_str(),
               s.vendor().has_string_value() ? ", DDS " : "", s.vendor().has_string_value() ? s.vendor().string_value().c_str() : "");
+  if (!s.run_id().empty())
+    std::printf("run %s, vehicle %s, domain %d\n", s.run_id().c_str(), s.vehicle_id().c_str(), s.domain_id());
   std::printf("safety: %ld violations in %ld samples; min clearance %.4f m; max |ydot| %.4f m/s; "
               "T in [%.3f, %.3f] N; tau in [%.3f, %.3f] N m\n",
               static_cast<long>(safety.violations()), static_cast<long>(safety.samples_checked()),

@@ -37,6 +37,13 @@ const char* kTopicUsage =
     "  pub fg/mission/target '{r: [9, 0]}'   publish a target by hand\n\n"
     "`fgctl topic <verb> --help` describes each verb.\n";
 
+// --run-id HEX; a usage error when it is not 1..16 hex digits.
+std::uint64_t run_id_option(const cli::Args& args) {
+  const std::optional<std::uint64_t> id = dds::parse_run_id(args.get("run-id"));
+  if (!id) throw cli::UsageError("--run-id: '" + args.get("run-id") + "' is not 1..16 hex digits");
+  return *id;
+}
+
 std::chrono::nanoseconds seconds_option(const cli::Args& args, const std::string& name) {
   const double s = args.get_double(name);
   if (!(s >= 0.0)) throw cli::UsageError("--" + name + ": must be >= 0");
@@ -336,6 +343,7 @@ int publish_mission(const cli::Args& args) {
     t.seq = static_cast<std::int64_t>(i);
     t.r = {scenario.targets[i].r(0), scenario.targets[i].r(1), 0.0};
     t.requested_at_s = scenario.targets[i].time;
+    if (args.has("run-id")) t.run_id = run_id_option(args);
     targets.push_back(t);
   }
   const auto participant = make_inspection_participant(args);
@@ -359,6 +367,7 @@ int pub_verb(const CommandLine& line) {
                                    {"at", "S", "requested_at_s (default: the latest state's sim time)", ""},
                                    {"seq", "N", "seq (default: one more than the latest target's)", ""},
                                    {"vehicle", "ID", "vehicle id (default: the payload's, else uav0)", ""},
+                                   {"run-id", "HEX", "the run addressed (a system of fgctl run takes only its own run's samples; default: the payload's, else the run of the latest plant state, else 0)", ""},
                                    {"wait", "S", "wait this long for a plant state and for the governor", "5"},
                                    {"linger", "S", "keep the writer this long after writing", "1"}}));
   if (!args.parse(static_cast<int>(line.options.size()), const_cast<char**>(line.options.data()), 1)) return cli::kOk;
@@ -381,17 +390,20 @@ int pub_verb(const CommandLine& line) {
   }
   if (args.has("vehicle")) proto.set_vehicle_id(args.get("vehicle"));
   if (proto.vehicle_id().empty()) proto.set_vehicle_id("uav0");
+  if (args.has("run-id")) proto.set_run_id(run_id_option(args));
   const auto wait = seconds_option(args, "wait");
   if (args.has("at")) proto.set_requested_at_s(args.get_double("at"));
   if (args.has("seq")) proto.set_seq(args.get_int("seq"));
   // A non-zero value in the payload counts as given (proto3 does not tell a 0 from no value).
   const bool at_given = args.has("at") || proto.requested_at_s() != 0.0;
   const bool seq_given = args.has("seq") || proto.seq() != 0;
+  const bool run_given = proto.run_id() != 0;
 
   const auto participant = make_inspection_participant(args);
-  if (!at_given || !seq_given) {
+  if (!at_given || !seq_given || !run_given) {
     const MissionView mission = observe_mission(*participant, wait);
     if (!seq_given) proto.set_seq(mission.next_target_seq);
+    if (!run_given && mission.state) proto.set_run_id(mission.state->run_id);
     if (!at_given && mission.state) proto.set_requested_at_s(mission.state->sim_time_s);
     if (!at_given && !mission.state) {
       std::cerr << "fgctl topic pub: no " << dds::topics::kPlantState << " within " << args.get("wait")

@@ -76,15 +76,23 @@ int TopicTap::wait_and_drain(std::chrono::nanoseconds timeout, const Sink& sink)
 }
 
 std::map<std::string, std::uint64_t> TopicTap::rejected() const {
+  std::map<std::string, std::uint64_t> out;
+  for (const auto& [topic, status] : statuses()) out[topic] = status.rejected;
+  return out;
+}
+
+std::uint64_t TopicTap::other_run() const {
+  std::uint64_t total = 0;
+  for (const auto& [topic, status] : statuses()) total += status.other_run;
+  return total;
+}
+
+std::map<std::string, dds::ReaderStatus> TopicTap::statuses() const {
   const auto& r = *readers_;
-  return {{r.state.topic, r.state.reader->status().rejected},
-          {r.command.topic, r.command.reader->status().rejected},
-          {r.target.topic, r.target.reader->status().rejected},
-          {r.obstacles.topic, r.obstacles.reader->status().rejected},
-          {r.request.topic, r.request.reader->status().rejected},
-          {r.solution.topic, r.solution.reader->status().rejected},
-          {r.status.topic, r.status.reader->status().rejected},
-          {r.safety.topic, r.safety.reader->status().rejected}};
+  return {{r.state.topic, r.state.reader->status()},         {r.command.topic, r.command.reader->status()},
+          {r.target.topic, r.target.reader->status()},       {r.obstacles.topic, r.obstacles.reader->status()},
+          {r.request.topic, r.request.reader->status()},     {r.solution.topic, r.solution.reader->status()},
+          {r.status.topic, r.status.reader->status()},       {r.safety.topic, r.safety.reader->status()}};
 }
 
 }  // namespace fg::fgctl

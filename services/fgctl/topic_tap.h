@@ -27,8 +27,11 @@ class TopicTap {
   int wait_and_drain(std::chrono::nanoseconds timeout, const Sink& sink);
   // Samples rejected at the boundary, per topic.
   std::map<std::string, std::uint64_t> rejected() const;
+  // Samples of another run left out (the participant's run id), every topic together.
+  std::uint64_t other_run() const;
 
  private:
+  std::map<std::string, dds::ReaderStatus> statuses() const;
   struct Readers;
   std::unique_ptr<Readers> readers_;
 };

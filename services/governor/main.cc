@@ -80,6 +80,11 @@ class GovernorLoop {
   // behind the last step resume the sequence (StateSequence).
   static constexpr std::int64_t kMaxStateGap = 400;
   static constexpr int kResumeAfter = 5;
+  // Line 2 begins on the newest state of the first 100 ms of states, not on the first: a reader that
+  // joins late may be handed older states of the writer's history first (Fast DDS 2.9 gave a
+  // restarted governor states 1, 32 and 84 within 3 ms while the plant was at 84; started on state
+  // 1, Algorithm 1 put v at the vehicle's position of 4 s before and fell back for the rest of the flight).
+  static constexpr std::chrono::milliseconds kFirstStateSettle{100};
   GovernorLoop(std::string vehicle_id, double collision_radius, double sample_time)
       : vehicle_id_(std::move(vehicle_id)), map_(collision_radius), sequence_(sample_time, kMaxStateGap, kResumeAfter) {}
 
@@ -137,7 +142,13 @@ class GovernorLoop {
       // for the lock: that answer comes too late for this step (and proves the solver alive).
       if (step_ && parts_.client->in_flight())
         if (auto reply = parts_.client->on_time(solvers)) finish(*reply, solvers);
+      if (first_due_ && !last_seq_ && !step_ && waiting_ && Clock::now() >= *first_due_) {  // line 2's state
+        const dds::PlantState first = *waiting_;
+        waiting_.reset();
+        on_state(first, waiting_received_, solvers);
+      }
       wake_at_ = parts_.client->in_flight() ? parts_.client->next_check() : Clock::now() + 100ms;
+      if (first_due_ && !last_seq_) wake_at_ = std::min(wake_at_, *first_due_);
       wake_.wait_until(lock, wake_at_);
     }
   }
@@ -280,6 +291,16 @@ class GovernorLoop {
       if (verdict == StateSequence::Verdict::kStep) keep_waiting(state, received);
       return;
     }
+    if (!last_seq_ && verdict == StateSequence::Verdict::kStep) {  // the first step: after the settle, on the newest
+      if (!first_due_) {
+        first_due_ = Clock::now() + kFirstStateSettle;
+        wake_.notify_one();
+      }
+      if (Clock::now() < *first_due_ || (waiting_ && waiting_->seq > state.seq)) {
+        keep_waiting(state, received);
+        return;
+      }
+    }
     Model::State x;
     try {
       x = state_from(state.x, "plant state x");
@@ -374,6 +395,7 @@ class GovernorLoop {
   std::optional<dds::PlantState> waiting_;    // a state that came while a step was in flight, or before the start
   Clock::time_point waiting_received_;
   std::optional<std::int64_t> last_seq_;
+  std::optional<Clock::time_point> first_due_;  // when line 2 may begin (kFirstStateSettle)
   dds::ControlCommand last_command_;
   StateSequence sequence_;
   std::uint64_t refused_ = 0, resumed_ = 0;  // states refused; resumptions behind a forged step
@@ -458,6 +480,8 @@ int governor_main(int argc, char** argv) {
               static_cast<unsigned long long>(n.solver_not_alive),
               static_cast<unsigned long long>(states->status().rejected),
               static_cast<unsigned long long>(loop.states_refused()), static_cast<unsigned long long>(loop.resumptions()));
+  log_other_runs({{dds::topics::kPlantState, states->status()}, {dds::topics::kObstacles, maps->status()},
+                  {dds::topics::kTarget, targets->status()}, {dds::topics::kNmpcSolution, solutions->status()}});
   return cli::kOk;
 }
 

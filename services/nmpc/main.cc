@@ -130,6 +130,7 @@ class NmpcService {
     FG_LOG_INFO("stopped: %llu requests answered, %llu solved, %llu refused, %llu samples rejected at the boundary",
                 static_cast<unsigned long long>(answered_.load()), static_cast<unsigned long long>(solved_),
                 static_cast<unsigned long long>(refused_), static_cast<unsigned long long>(requests_->status().rejected));
+    log_other_runs({{dds::topics::kNmpcRequest, requests_->status()}, {dds::topics::kObstacles, maps_->status()}});
   }
 
  private:

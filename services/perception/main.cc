@@ -102,6 +102,7 @@ int perception_main(int argc, char** argv) {
   }
   FG_LOG_INFO("stopped; map v%llu; %llu states rejected at the boundary", static_cast<unsigned long long>(version),
               static_cast<unsigned long long>(states->status().rejected));
+  log_other_runs({{dds::topics::kPlantState, states->status()}});
   return cli::kOk;
 }
 

@@ -382,6 +382,7 @@ int plant_main(int argc, char** argv) {
               "rejected at the boundary",
               o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),
               static_cast<unsigned long long>(commands->status().rejected));
+  log_other_runs({{dds::topics::kControlCommand, commands->status()}});
   return cli::kOk;
 }
 

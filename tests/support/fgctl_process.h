@@ -1,18 +1,22 @@
 #pragma once
-// What the tests that start the real fgctl share: run it and collect its output and exit code,
-// read a file whole, how far a run's record has grown, read summary.json and trajectory.csv back.
+// What the tests that start the real fgctl share: run it and collect its output and exit code, or
+// start it in the background and wait for it; read a file whole, how far a run's record has grown,
+// read summary.json and trajectory.csv back, and compare two runs' trajectories.
 #include "idl/run_summary.pb.h"
 
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <vector>
 
 namespace fg::testing {
@@ -70,6 +74,42 @@ inline std::vector<std::vector<double>> states_and_inputs(const std::string& pat
     rows.push_back(row);
   }
   return rows;
+}
+
+// The largest difference of a state or an input (trajectory.csv's columns 2..9) between two runs'
+// trajectories, and the step it is at; infinite when their lengths differ.
+struct TrajectoryDifference {
+  double largest = 0.0;
+  std::size_t at_step = 0;
+};
+inline TrajectoryDifference trajectory_difference(const std::string& a_csv, const std::string& b_csv) {
+  const auto a = states_and_inputs(a_csv), b = states_and_inputs(b_csv);
+  TrajectoryDifference out;
+  if (a.size() != b.size() || a.empty()) return {std::numeric_limits<double>::infinity(), 0};
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a[k].size() != b[k].size()) return {std::numeric_limits<double>::infinity(), k};
+    for (std::size_t j = 2; j < a[k].size(); ++j)
+      if (const double d = std::abs(a[k][j] - b[k][j]); d > out.largest) out = {d, k};
+  }
+  return out;
+}
+
+// `fgctl ARGS` in the background, its stdout and stderr into `log`; its pid is fgctl's own (sh execs it).
+inline pid_t start_fgctl(const std::string& fgctl, const std::string& args, const std::string& log) {
+  const std::string command = "exec " + fgctl + " " + args + " > " + log + " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// The exit code of a child started so (-1: killed by a signal).
+inline int wait_exit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace fg::testing

@@ -87,6 +87,7 @@ DsmParts dsm_of(const fg_msg_DsmParts& in) {
 
 void Wire<PlantState>::to_wire(const PlantState& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->sim_time_s = in.sim_time_s;
   out->x = borrow(in.x);
@@ -95,6 +96,7 @@ void Wire<PlantState>::to_wire(const PlantState& in, C* out, WireScratch*) {
 
 bool Wire<PlantState>::from_wire(const C& in, PlantState* out, std::string*) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->sim_time_s = in.sim_time_s;
   out->x = values_of(in.x);
@@ -104,6 +106,7 @@ bool Wire<PlantState>::from_wire(const C& in, PlantState* out, std::string*) {
 
 void Wire<ControlCommand>::to_wire(const ControlCommand& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->u = borrow(in.u);
   copy_array(in.v, out->v);
@@ -112,6 +115,7 @@ void Wire<ControlCommand>::to_wire(const ControlCommand& in, C* out, WireScratch
 
 bool Wire<ControlCommand>::from_wire(const C& in, ControlCommand* out, std::string* why) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->u = values_of(in.u);
   out->v = array_of(in.v);
@@ -120,6 +124,7 @@ bool Wire<ControlCommand>::from_wire(const C& in, ControlCommand* out, std::stri
 
 void Wire<TargetReference>::to_wire(const TargetReference& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   copy_array(in.r, out->r);
   out->requested_at_s = in.requested_at_s;
@@ -127,6 +132,7 @@ void Wire<TargetReference>::to_wire(const TargetReference& in, C* out, WireScrat
 
 bool Wire<TargetReference>::from_wire(const C& in, TargetReference* out, std::string*) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->r = array_of(in.r);
   out->requested_at_s = in.requested_at_s;
@@ -135,6 +141,7 @@ bool Wire<TargetReference>::from_wire(const C& in, TargetReference* out, std::st
 
 void Wire<ObstacleMap>::to_wire(const ObstacleMap& in, C* out, WireScratch* scratch) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->version = in.version;
   out->vehicle_radius = in.vehicle_radius;
   scratch->obstacles.assign(in.obstacles.size(), fg_msg_Obstacle{});
@@ -166,6 +173,7 @@ void Wire<ObstacleMap>::to_wire(const ObstacleMap& in, C* out, WireScratch* scra
 
 bool Wire<ObstacleMap>::from_wire(const C& in, ObstacleMap* out, std::string* why) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->version = in.version;
   out->vehicle_radius = in.vehicle_radius;
   out->obstacles.resize(in.obstacles._length);
@@ -189,6 +197,7 @@ bool Wire<ObstacleMap>::from_wire(const C& in, ObstacleMap* out, std::string* wh
 
 void Wire<NmpcRequest>::to_wire(const NmpcRequest& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->map_version = in.map_version;
   out->horizon = in.horizon;
@@ -203,6 +212,7 @@ void Wire<NmpcRequest>::to_wire(const NmpcRequest& in, C* out, WireScratch*) {
 
 bool Wire<NmpcRequest>::from_wire(const C& in, NmpcRequest* out, std::string*) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->map_version = in.map_version;
   out->horizon = in.horizon;
@@ -218,6 +228,7 @@ bool Wire<NmpcRequest>::from_wire(const C& in, NmpcRequest* out, std::string*) {
 
 void Wire<NmpcSolution>::to_wire(const NmpcSolution& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->status = static_cast<fg_msg_SolverStatus>(in.status);
   out->solved = in.solved;
@@ -236,6 +247,7 @@ void Wire<NmpcSolution>::to_wire(const NmpcSolution& in, C* out, WireScratch*) {
 
 bool Wire<NmpcSolution>::from_wire(const C& in, NmpcSolution* out, std::string* why) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   if (!enum_of(static_cast<std::int64_t>(in.status), &out->status, "status", why)) return false;
   out->solved = in.solved;
@@ -255,6 +267,7 @@ bool Wire<NmpcSolution>::from_wire(const C& in, NmpcSolution* out, std::string* 
 
 void Wire<GovernorStatus>::to_wire(const GovernorStatus& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   copy_array(in.v, out->v);
   copy_array(in.r, out->r);
@@ -275,6 +288,7 @@ void Wire<GovernorStatus>::to_wire(const GovernorStatus& in, C* out, WireScratch
 
 bool Wire<GovernorStatus>::from_wire(const C& in, GovernorStatus* out, std::string* why) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->v = array_of(in.v);
   out->r = array_of(in.r);
@@ -296,6 +310,7 @@ bool Wire<GovernorStatus>::from_wire(const C& in, GovernorStatus* out, std::stri
 
 void Wire<SafetyStatus>::to_wire(const SafetyStatus& in, C* out, WireScratch*) {
   copy_text(in.vehicle_id, out->vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->sim_time_s = in.sim_time_s;
   out->min_clearance_m = in.min_clearance_m;
@@ -307,6 +322,7 @@ void Wire<SafetyStatus>::to_wire(const SafetyStatus& in, C* out, WireScratch*) {
 
 bool Wire<SafetyStatus>::from_wire(const C& in, SafetyStatus* out, std::string*) {
   out->vehicle_id = text_of(in.vehicle_id);
+  out->run_id = in.run_id;
   out->seq = in.seq;
   out->sim_time_s = in.sim_time_s;
   out->min_clearance_m = in.min_clearance_m;

@@ -46,7 +46,7 @@ DiscoveredParticipant participant_of(const dds_builtintopic_participant_t& sampl
   void* data = nullptr;
   size_t size = 0;
   if (sample.qos != nullptr && dds_qget_userdata(sample.qos, &data, &size) && data != nullptr) {
-    parse_participant_identity(std::string(static_cast<const char*>(data), size), &out.host, &out.process_id);
+    out.identity = parse_identity(std::string(static_cast<const char*>(data), size));
     dds_free(data);
   }
   return out;

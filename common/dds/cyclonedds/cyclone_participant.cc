@@ -88,8 +88,9 @@ bool poll_until(Predicate reached, std::chrono::nanoseconds timeout) {
 template <class T>
 class CycloneWriter final : public detail::WriterBackend {
  public:
-  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy)
-      : topic_name_(topic_name) {
+  CycloneWriter(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy,
+                std::uint64_t run_id)
+      : topic_name_(topic_name), run_id_(run_id) {
     const Qos qos(policy);
     writer_ = checked_entity(dds_create_writer(participant, topic, qos.get(), nullptr),
                              "creating a writer on " + topic_name);
@@ -108,6 +109,7 @@ class CycloneWriter final : public detail::WriterBackend {
     std::lock_guard<std::mutex> lock(mutex_);
     typename Wire<T>::C wire{};
     Wire<T>::to_wire(sample, &wire, &scratch_);
+    if (run_id_ != 0) wire.run_id = run_id_;
     check(dds_write(writer_, &wire), "writing on", topic_name_);
     ++written_;
   }
@@ -137,6 +139,7 @@ class CycloneWriter final : public detail::WriterBackend {
 
  private:
   std::string topic_name_;
+  std::uint64_t run_id_;
   dds_entity_t writer_ = 0;
   std::mutex mutex_;
   WireScratch scratch_;
@@ -164,8 +167,8 @@ template <class T>
 class CycloneReader final : public detail::ReaderBackend {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy,
-                const ReaderOptions& options)
-      : topic_name_(topic_name), options_(options), listener_state_(std::make_unique<ListenerState>(options.on_data_available)),
+                const ReaderOptions& options, std::uint64_t run_id)
+      : topic_name_(topic_name), options_(options), run_id_(run_id), listener_state_(std::make_unique<ListenerState>(options.on_data_available)),
         drops_before_(deserialisation_drops(topic_name).count), drops_seen_(drops_before_) {
     const Qos qos(policy);
     dds_listener_t* listener = dds_create_listener(listener_state_.get());
@@ -237,6 +240,7 @@ class CycloneReader final : public detail::ReaderBackend {
     std::lock_guard<std::mutex> lock(mutex_);
     out.received = received_;
     out.rejected = rejected_ + (drops.count - drops_before_);
+    out.other_run = other_run_;
     out.last_rejection = last_rejection_;
     if (drops.count > drops_seen_) {
       drops_seen_ = drops.count;
@@ -252,8 +256,13 @@ class CycloneReader final : public detail::ReaderBackend {
   }
 
  private:
-  // Converts and validates one sample; a failure is counted with its reason.
+  // Converts and validates one sample; a failure is counted with its reason, a sample of another
+  // run on its own.
   bool accept(const typename Wire<T>::C& wire, T& out) {
+    if (run_id_ != 0 && wire.run_id != run_id_) {
+      ++other_run_;
+      return false;
+    }
     std::string why;
     bool ok = Wire<T>::from_wire(wire, &out, &why) && validate(out, &why);
     if (ok && !options_.vehicle_id.empty() && out.vehicle_id != options_.vehicle_id) {
@@ -281,6 +290,7 @@ class CycloneReader final : public detail::ReaderBackend {
 
   std::string topic_name_;
   ReaderOptions options_;
+  std::uint64_t run_id_;
   std::unique_ptr<ListenerState> listener_state_;
   dds_entity_t reader_ = 0;
   dds_entity_t waitset_ = 0;
@@ -288,6 +298,7 @@ class CycloneReader final : public detail::ReaderBackend {
   mutable std::mutex mutex_;
   std::uint64_t received_ = 0;
   std::uint64_t rejected_ = 0;
+  std::uint64_t other_run_ = 0;
   mutable std::string last_rejection_;
   std::uint64_t drops_before_ = 0;        // Cyclone's deserialisation drops on this topic before this reader
   mutable std::uint64_t drops_seen_;      // ... when status() last looked
@@ -314,10 +325,11 @@ auto dispatch(TypeId type, Make make) -> decltype(make(Tag<PlantState>{})) {
 
 class CycloneParticipant final : public Participant {
  public:
-  explicit CycloneParticipant(const ParticipantConfig& config) : domain_(config.domain_id, config.config_file) {
+  explicit CycloneParticipant(const ParticipantConfig& config)
+      : domain_(config.domain_id, config.config_file), run_id_(config.run_id) {
     dds_qos_t* qos = dds_create_qos();
     dds_qset_entity_name(qos, config.name.c_str());
-    const std::string identity = participant_identity();
+    const std::string identity = encode_identity(own_identity(config));
     dds_qset_userdata(qos, identity.data(), identity.size());
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos, nullptr);
     dds_delete_qos(qos);
@@ -356,7 +368,7 @@ class CycloneParticipant final : public Participant {
     const QosPolicy policy = resolve_qos(profile, options);
     return dispatch(type, [&](auto tag) -> std::unique_ptr<detail::WriterBackend> {
       using T = typename decltype(tag)::type;
-      return std::make_unique<CycloneWriter<T>>(participant_, topic_of<T>(topic, policy), topic, policy);
+      return std::make_unique<CycloneWriter<T>>(participant_, topic_of<T>(topic, policy), topic, policy, run_id_);
     });
   }
 
@@ -367,7 +379,7 @@ class CycloneParticipant final : public Participant {
     return dispatch(type, [&](auto tag) -> std::unique_ptr<detail::ReaderBackend> {
       using T = typename decltype(tag)::type;
       return std::make_unique<CycloneReader<T>>(participant_, topic_of<T>(topic, policy), topic, policy,
-                                                reader_options);
+                                                reader_options, run_id_);
     });
   }
 
@@ -398,6 +410,7 @@ class CycloneParticipant final : public Participant {
   };
 
   DomainLease domain_;
+  std::uint64_t run_id_;
   const std::chrono::steady_clock::time_point created_ = std::chrono::steady_clock::now();
   dds_entity_t participant_ = 0;
   std::unique_ptr<BuiltinDiscovery> discovery_;

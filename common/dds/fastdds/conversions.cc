@@ -95,6 +95,7 @@ bool obstacle_from_vendor(const fg::msg::Obstacle& in, const std::string& field,
 
 void to_vendor(const PlantState& in, fg::msg::PlantState* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->sim_time_s(in.sim_time_s);
   out->x(in.x);
@@ -103,6 +104,7 @@ void to_vendor(const PlantState& in, fg::msg::PlantState* out) {
 
 void to_vendor(const ControlCommand& in, fg::msg::ControlCommand* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->u(in.u);
   out->v(in.v);
@@ -111,6 +113,7 @@ void to_vendor(const ControlCommand& in, fg::msg::ControlCommand* out) {
 
 void to_vendor(const TargetReference& in, fg::msg::TargetReference* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->r(in.r);
   out->requested_at_s(in.requested_at_s);
@@ -118,6 +121,7 @@ void to_vendor(const TargetReference& in, fg::msg::TargetReference* out) {
 
 void to_vendor(const ObstacleMap& in, fg::msg::ObstacleMap* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->version(in.version);
   out->vehicle_radius(in.vehicle_radius);
   out->obstacles().resize(in.obstacles.size());
@@ -128,6 +132,7 @@ void to_vendor(const ObstacleMap& in, fg::msg::ObstacleMap* out) {
 
 void to_vendor(const NmpcRequest& in, fg::msg::NmpcRequest* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->map_version(in.map_version);
   out->horizon(in.horizon);
@@ -142,6 +147,7 @@ void to_vendor(const NmpcRequest& in, fg::msg::NmpcRequest* out) {
 
 void to_vendor(const NmpcSolution& in, fg::msg::NmpcSolution* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->status(enum_to_vendor<fg::msg::SolverStatus>(in.status));
   out->solved(in.solved);
@@ -160,6 +166,7 @@ void to_vendor(const NmpcSolution& in, fg::msg::NmpcSolution* out) {
 
 void to_vendor(const GovernorStatus& in, fg::msg::GovernorStatus* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->v(in.v);
   out->r(in.r);
@@ -180,6 +187,7 @@ void to_vendor(const GovernorStatus& in, fg::msg::GovernorStatus* out) {
 
 void to_vendor(const SafetyStatus& in, fg::msg::SafetyStatus* out) {
   copy_bounded(in.vehicle_id, "vehicle_id", &out->vehicle_id());
+  out->run_id(in.run_id);
   out->seq(in.seq);
   out->sim_time_s(in.sim_time_s);
   out->min_clearance_m(in.min_clearance_m);
@@ -191,6 +199,7 @@ void to_vendor(const SafetyStatus& in, fg::msg::SafetyStatus* out) {
 
 bool from_vendor(const fg::msg::PlantState& in, PlantState* out, std::string* /*why*/) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->sim_time_s = in.sim_time_s();
   out->x = in.x();
@@ -200,6 +209,7 @@ bool from_vendor(const fg::msg::PlantState& in, PlantState* out, std::string* /*
 
 bool from_vendor(const fg::msg::ControlCommand& in, ControlCommand* out, std::string* why) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->u = in.u();
   out->v = in.v();
@@ -208,6 +218,7 @@ bool from_vendor(const fg::msg::ControlCommand& in, ControlCommand* out, std::st
 
 bool from_vendor(const fg::msg::TargetReference& in, TargetReference* out, std::string* /*why*/) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->r = in.r();
   out->requested_at_s = in.requested_at_s();
@@ -216,6 +227,7 @@ bool from_vendor(const fg::msg::TargetReference& in, TargetReference* out, std::
 
 bool from_vendor(const fg::msg::ObstacleMap& in, ObstacleMap* out, std::string* why) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->version = in.version();
   out->vehicle_radius = in.vehicle_radius();
   out->obstacles.resize(in.obstacles().size());
@@ -230,6 +242,7 @@ bool from_vendor(const fg::msg::ObstacleMap& in, ObstacleMap* out, std::string* 
 
 bool from_vendor(const fg::msg::NmpcRequest& in, NmpcRequest* out, std::string* /*why*/) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->map_version = in.map_version();
   out->horizon = in.horizon();
@@ -245,6 +258,7 @@ bool from_vendor(const fg::msg::NmpcRequest& in, NmpcRequest* out, std::string* 
 
 bool from_vendor(const fg::msg::NmpcSolution& in, NmpcSolution* out, std::string* why) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   if (!enum_from_vendor(in.status(), "status", &out->status, why)) return false;
   out->solved = in.solved();
@@ -264,6 +278,7 @@ bool from_vendor(const fg::msg::NmpcSolution& in, NmpcSolution* out, std::string
 
 bool from_vendor(const fg::msg::GovernorStatus& in, GovernorStatus* out, std::string* why) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->v = in.v();
   out->r = in.r();
@@ -285,6 +300,7 @@ bool from_vendor(const fg::msg::GovernorStatus& in, GovernorStatus* out, std::st
 
 bool from_vendor(const fg::msg::SafetyStatus& in, SafetyStatus* out, std::string* /*why*/) {
   out->vehicle_id = from_bounded(in.vehicle_id());
+  out->run_id = in.run_id();
   out->seq = in.seq();
   out->sim_time_s = in.sim_time_s();
   out->min_clearance_m = in.min_clearance_m();

@@ -86,8 +86,7 @@ void DiscoveryListener::on_participant_discovery(eprosima::fastdds::dds::DomainP
       participant.name = info.info.m_participantName.to_string();
       participant.vendor = rtps_vendor_name(info.info.m_VendorId[0], info.info.m_VendorId[1]);
       const auto& user_data = info.info.m_userData.data_vec();
-      parse_participant_identity(std::string(user_data.begin(), user_data.end()), &participant.host,
-                                 &participant.process_id);
+      participant.identity = parse_identity(std::string(user_data.begin(), user_data.end()));
       participants_[prefix] = std::move(participant);
       break;
     }

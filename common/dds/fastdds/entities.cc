@@ -135,6 +135,15 @@ bool ReaderEntity::take_sample(void* sample, SampleInfo* info) {
   }
 }
 
+std::uint64_t WriterEntity::run_id() const { return core_->run_id(); }
+
+bool ReaderEntity::accepts_run(std::uint64_t run_id) {
+  if (core_->run_id() == 0 || run_id == core_->run_id()) return true;
+  const std::lock_guard<std::mutex> lock(counts_mutex_);
+  ++other_run_;
+  return false;
+}
+
 bool ReaderEntity::accepts_vehicle(const std::string& vehicle_id, std::string* why) const {
   if (options_.vehicle_id.empty() || vehicle_id == options_.vehicle_id) return true;
   *why = "vehicle_id: '" + vehicle_id + "' is not this reader's vehicle '" + options_.vehicle_id + "'";
@@ -174,6 +183,7 @@ ReaderStatus ReaderEntity::status() const {
   const std::lock_guard<std::mutex> lock(counts_mutex_);
   out.received = received_;
   out.rejected = rejected_;
+  out.other_run = other_run_;
   out.last_rejection = last_rejection_;
   return out;
 }

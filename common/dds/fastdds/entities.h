@@ -39,6 +39,7 @@ class WriterEntity : public detail::WriterBackend {
   // Writes one generated sample; throws DdsError when Fast DDS refuses it.
   void write_sample(void* sample);
   const std::string& topic_name() const { return topic_name_; }
+  std::uint64_t run_id() const;  // the participant's, stamped on every sample when non-zero
 
  private:
   std::shared_ptr<ParticipantCore> core_;
@@ -65,6 +66,8 @@ class ReaderEntity : public detail::ReaderBackend {
   bool take_sample(void* sample, SampleInfo* info);
   // The vehicle filter of ReaderOptions; false with the reason when the sample is another vehicle's.
   bool accepts_vehicle(const std::string& vehicle_id, std::string* why) const;
+  // The run filter of ParticipantConfig::run_id; a sample of another run is counted and false.
+  bool accepts_run(std::uint64_t run_id);
   void count_accepted();
   void count_rejected(const std::string& type_name, const std::string& why);
   // Ends ReaderOptions::on_data_available (waits for a call in progress). The most derived reader
@@ -97,6 +100,7 @@ class ReaderEntity : public detail::ReaderBackend {
   mutable std::mutex counts_mutex_;
   std::uint64_t received_ = 0;
   std::uint64_t rejected_ = 0;
+  std::uint64_t other_run_ = 0;
   std::string last_rejection_;
 };
 
@@ -114,6 +118,7 @@ class TypedWriter final : public WriterEntity {
     }
     typename FastDdsBinding<T>::Sample sample;
     to_vendor(project_message, &sample);
+    if (run_id() != 0) sample.run_id(run_id());
     write_sample(&sample);
   }
 };
@@ -130,6 +135,7 @@ class TypedReader final : public ReaderEntity {
     typename FastDdsBinding<T>::Sample sample;
     SampleInfo sample_info;
     while (take_sample(&sample, &sample_info)) {
+      if (!accepts_run(sample.run_id())) continue;
       T candidate;
       std::string why;
       if (!from_vendor(sample, &candidate, &why) || !validate(candidate, &why) ||

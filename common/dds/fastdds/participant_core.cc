@@ -25,7 +25,7 @@ bool is_portable_topic_name(const std::string& name) {
 }
 }  // namespace
 
-ParticipantCore::ParticipantCore(const ParticipantConfig& config) {
+ParticipantCore::ParticipantCore(const ParticipantConfig& config) : run_id_(config.run_id) {
   const fdds::DomainParticipantQos qos = participant_qos(config);
   // Fast DDS 2.9 delivers between participants of one process by calling the reader on the
   // writer's thread. Two participants' event threads that announce their writers' liveliness at

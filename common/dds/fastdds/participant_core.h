@@ -31,10 +31,12 @@ class ParticipantCore {
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const DiscoveryListener& discovery() const { return discovery_; }
+  std::uint64_t run_id() const { return run_id_; }  // ParticipantConfig::run_id
 
  private:
   void destroy();
 
+  std::uint64_t run_id_;
   DiscoveryListener discovery_;  // outlives participant_, whose listener it is
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;

@@ -106,7 +106,7 @@ fdds::DomainParticipantQos file_qos(const std::string& file) {
 fdds::DomainParticipantQos participant_qos(const ParticipantConfig& config) {
   fdds::DomainParticipantQos qos = config.config_file.empty() ? loopback_qos() : file_qos(config.config_file);
   qos.name(config.name);
-  const std::string identity = participant_identity();
+  const std::string identity = encode_identity(own_identity(config));
   qos.user_data().data_vec(std::vector<rtps::octet>(identity.begin(), identity.end()));
   return qos;
 }

@@ -9,7 +9,8 @@
 //   --topics forged-states: fg/plant/state for vehicle --vehicle (default uav0) as the plant writes
 //     it, but forged: in turn seq 2^40 and seq 10^6 (their sim times consistent), and seq 12 with a
 //     sim time of 999 s, each holding the vehicle at rest at the origin (a NaN time never leaves a
-//     writer of the API, and readers drop it at the boundary: validate_test).
+//     writer of the API, and readers drop it at the boundary: validate_test). They carry the run id
+//     of the first real state seen, copied off the wire as an intruder would.
 //   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
 #include "common/dds/participant.h"
@@ -118,7 +119,12 @@ int main(int argc, char** argv) {
       std::printf("dds_probe: forging %s for %s on domain %d with %s\n", fg::dds::topics::kPlantState, args["--vehicle"].c_str(),
                   config.domain_id, fg::dds::vendor_name(config.vendor));
       std::fflush(stdout);
+      auto states = participant->reader<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
       fg::dds::PlantState state;
+      while (!states->take_within(state, std::chrono::milliseconds(100)))
+        if (std::chrono::steady_clock::now() >= stop_at) return 0;
+      std::printf("dds_probe: the run is %s\n", fg::dds::run_id_text(state.run_id).c_str());
+      std::fflush(stdout);
       state.vehicle_id = args["--vehicle"];
       state.x.assign(6, 0.0);
       state.u_applied = {19.62, 0.0};

@@ -54,11 +54,14 @@ inline std::string pair_name(const VendorPair& pair) {
   return std::string(vendor_name(pair.writer)) + "_to_" + vendor_name(pair.reader);
 }
 
-inline std::unique_ptr<Participant> participant(Vendor vendor, int domain_id, const std::string& name) {
+inline std::unique_ptr<Participant> participant(Vendor vendor, int domain_id, const std::string& name,
+                                                std::uint64_t run_id = 0, std::int64_t domain_claim_ns = 0) {
   ParticipantConfig config;
   config.vendor = vendor;
   config.domain_id = domain_id;
   config.name = name;
+  config.run_id = run_id;
+  config.domain_claim_ns = domain_claim_ns;
   return Participant::create(config);
 }
 

@@ -37,7 +37,7 @@ const DiscoveredEndpoint* find_endpoint(const std::vector<DiscoveredEndpoint>& e
 TEST_P(DiscoveryTest, SeesTheOtherParticipantAndItsEndpoints) {
   const DiscoveryCase c = GetParam();
   const int domain = domains::kDiscovery + c.index;
-  auto observed = participant(c.observed, domain, "observed");
+  auto observed = participant(c.observed, domain, "observed", 0x5eed, 1234567890123LL);
   auto observer = participant(c.observer, domain, "observer");
   auto own_reader = observer->reader<PlantState>(topics::kPlantState, QosProfile::kState);
   auto state_writer = observed->writer<PlantState>(topics::kPlantState, QosProfile::kState);
@@ -69,10 +69,13 @@ TEST_P(DiscoveryTest, SeesTheOtherParticipantAndItsEndpoints) {
   EXPECT_EQ(participants[0].name, "observed");
   EXPECT_EQ(participants[0].vendor, vendor_name(c.observed));
   EXPECT_EQ(participants[0].guid_prefix, writer->participant_guid_prefix);
-  EXPECT_EQ(participants[0].process_id, static_cast<int>(::getpid()));
+  ASSERT_TRUE(participants[0].identity.has_value());
+  EXPECT_EQ(participants[0].identity->process_id, static_cast<int>(::getpid()));
   char host[256] = {};
   ::gethostname(host, sizeof host - 1);
-  EXPECT_EQ(participants[0].host, host);
+  EXPECT_EQ(participants[0].identity->host, host);
+  EXPECT_EQ(participants[0].identity->run_id, 0x5eedu);
+  EXPECT_EQ(participants[0].identity->domain_claim_ns, 1234567890123LL);
 
   // A participant that leaves takes its endpoints from the list.
   state_writer.reset();
@@ -88,12 +91,23 @@ TEST_P(DiscoveryTest, SeesTheOtherParticipantAndItsEndpoints) {
 }
 
 TEST(DiscoveryIdentity, ParsesWhatItWrites) {
-  std::string host;
-  int pid = 0;
-  ASSERT_TRUE(parse_participant_identity(participant_identity(), &host, &pid));
-  EXPECT_EQ(pid, static_cast<int>(::getpid()));
-  EXPECT_FALSE(parse_participant_identity("something else", &host, &pid));
-  EXPECT_FALSE(parse_participant_identity("fgnmpc host=a pid=x", &host, &pid));
+  ParticipantConfig config;
+  config.run_id = 0xfedcba9876543210ULL;
+  config.domain_claim_ns = 42;
+  const auto parsed = parse_identity(encode_identity(own_identity(config)));
+  ASSERT_TRUE(parsed.has_value());
+  EXPECT_EQ(parsed->process_id, static_cast<int>(::getpid()));
+  EXPECT_EQ(parsed->run_id, 0xfedcba9876543210ULL);
+  EXPECT_EQ(parsed->domain_claim_ns, 42);
+  EXPECT_FALSE(parse_identity("something else"));
+  EXPECT_FALSE(parse_identity("fgnmpc host=a pid=x run=0 claim=0"));
+  EXPECT_FALSE(parse_identity("fgnmpc host=a pid=1 run=xyz claim=0"));
+  EXPECT_FALSE(parse_identity("fgnmpc host=a pid=1 run=00000000000000001 claim=0")) << "17 hex digits";
+  EXPECT_FALSE(parse_identity("fgnmpc host=a pid=1"));
+  EXPECT_EQ(parse_run_id("00ff").value_or(0), 0xffu);
+  EXPECT_FALSE(parse_run_id(""));
+  EXPECT_FALSE(parse_run_id("-1"));
+  EXPECT_EQ(run_id_text(0xab), "00000000000000ab");
   EXPECT_EQ(rtps_vendor_name(0x01, 0x10), "cyclonedds");
   EXPECT_EQ(rtps_vendor_name(0x01, 0x0f), "fastdds");
   EXPECT_EQ(rtps_vendor_name(0x01, 0x01), "vendor 0x0101");

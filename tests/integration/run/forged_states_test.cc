@@ -1,7 +1,9 @@
 // A stranger on the domain forges fg/plant/state for the flying vehicle (seq 2^40, seq 10^6, a sim
 // time that is not seq × Ts) while a lockstep `fgctl run` flies Fig. 3: the governor refuses them,
 // counts and logs them, and the flight is the one it would have been without them (the in-process
-// trajectory, to 1e-9). Runs inside this test's private network namespace; domain 171.
+// trajectory, to 1e-9). The stranger copies the run's id off the wire, so that its states pass the
+// run filter and meet the governor's own checks. Runs inside this test's private network namespace;
+// domain 171, joined (the stranger is on it first).
 #include "idl/run_summary.pb.h"
 #include "tests/support/fgctl_process.h"
 
@@ -32,7 +34,7 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --scenario " +
+  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join --scenario " +
                                                       scenario + " --out " + run);
   kill(probe, SIGTERM);
   waitpid(probe, nullptr, 0);
@@ -51,13 +53,8 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
   ASSERT_NE(counted, std::string::npos) << log;
   EXPECT_NE(log.substr(log.rfind(", ", counted) + 2, counted - log.rfind(", ", counted) - 2), "0") << log;
 
-  const auto flown = fg::testing::states_and_inputs(run + "/trajectory.csv");
-  const auto reference = fg::testing::states_and_inputs(sim + "/trajectory.csv");
-  ASSERT_EQ(flown.size(), reference.size());
-  double worst = 0.0;
-  for (std::size_t k = 0; k < reference.size(); ++k)
-    for (std::size_t j = 2; j < reference[k].size(); ++j) worst = std::max(worst, std::abs(flown[k][j] - reference[k][j]));
-  EXPECT_LT(worst, 1e-9);
+  const auto d = fg::testing::trajectory_difference(run + "/trajectory.csv", sim + "/trajectory.csv");
+  EXPECT_LT(d.largest, 1e-9) << "largest difference at step " << d.at_step;
   std::filesystem::remove_all(base);
 }
 

@@ -42,21 +42,9 @@ pid_t service_pid(const std::string& service, int domain) {
 }
 
 // fgctl run in the background; its output into `log`.
-pid_t start_run(const std::string& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string command = std::string(FG_FGCTL) + " " + args + " > " + log + " 2>&1";
-    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return pid;
-}
+pid_t start_run(const std::string& args, const std::string& log) { return fg::testing::start_fgctl(FG_FGCTL, args, log); }
 
-int wait_exit(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using fg::testing::wait_exit;
 
 std::string run_args(const Case& c, const std::string& dir) {
   return "run --quiet --no-figures --mode realtime --dds-vendor " + c.vendor + " --domain " + std::to_string(c.domain) +

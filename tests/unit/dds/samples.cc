@@ -88,6 +88,7 @@ PlantState plant_state_sample() {
   Distinct d(1.0);
   PlantState m;
   m.vehicle_id = "quad-plant";
+  m.run_id = 0x1F000000000001ULL;
   m.seq = 101;
   m.sim_time_s = d();
   m.x = d.values(6);
@@ -99,6 +100,7 @@ ControlCommand control_command_sample() {
   Distinct d(2.0);
   ControlCommand m;
   m.vehicle_id = "quad-command";
+  m.run_id = 0x2F000000000002ULL;
   m.seq = 202;
   m.u = d.values(2);
   m.v = d.vec3();
@@ -110,6 +112,7 @@ TargetReference target_reference_sample() {
   Distinct d(3.0);
   TargetReference m;
   m.vehicle_id = "quad-target";
+  m.run_id = 0x3F000000000003ULL;
   m.seq = 303;
   m.r = d.vec3();
   m.requested_at_s = d();
@@ -120,6 +123,7 @@ ObstacleMap obstacle_map_sample() {
   Distinct d(4.0);
   ObstacleMap m;
   m.vehicle_id = "quad-map";
+  m.run_id = 0x4F000000000004ULL;
   m.version = 404;
   m.vehicle_radius = d();
   m.obstacles = {obstacle(ShapeKind::kSphere, 11, d), obstacle(ShapeKind::kEllipsoid, 12, d),
@@ -133,6 +137,7 @@ ObstacleMap large_obstacle_map(int obstacles) {
   Distinct d(5.0);
   ObstacleMap m;
   m.vehicle_id = "quad-large-map";
+  m.run_id = 0x5F000000000005ULL;
   m.version = 505;
   m.vehicle_radius = d();
   for (int i = 0; i < obstacles; ++i) {
@@ -145,6 +150,7 @@ NmpcRequest nmpc_request_sample() {
   Distinct d(6.0);
   NmpcRequest m;
   m.vehicle_id = "quad-request";
+  m.run_id = 0x6F000000000006ULL;
   m.seq = 606;
   m.map_version = 607;
   m.horizon = 3;
@@ -162,6 +168,7 @@ NmpcSolution nmpc_solution_sample() {
   Distinct d(7.0);
   NmpcSolution m;
   m.vehicle_id = "quad-solution";
+  m.run_id = 0x7F000000000007ULL;
   m.seq = 707;
   m.status = SolverStatus::kIterationLimit;
   m.solved = true;
@@ -194,6 +201,7 @@ GovernorStatus governor_status_sample() {
   };
   GovernorStatus m;
   m.vehicle_id = "quad-governor";
+  m.run_id = 0x8F000000000008ULL;
   m.seq = 808;
   m.v = d.vec3();
   m.r = d.vec3();
@@ -217,6 +225,7 @@ SafetyStatus safety_status_sample() {
   Distinct d(9.0);
   SafetyStatus m;
   m.vehicle_id = "quad-safety";
+  m.run_id = 0x9F000000000009ULL;
   m.seq = 909;
   m.sim_time_s = d();
   m.min_clearance_m = d();
@@ -228,23 +237,23 @@ SafetyStatus safety_status_sample() {
 }
 
 std::string describe(const PlantState& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .field("sim_time_s", m.sim_time_s).list("x", m.x).list("u_applied", m.u_applied).str();
 }
 
 std::string describe(const ControlCommand& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .list("u", m.u).list("v", m.v).field("source", as_int(m.source)).str();
 }
 
 std::string describe(const TargetReference& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .list("r", m.r).field("requested_at_s", m.requested_at_s).str();
 }
 
 std::string describe(const ObstacleMap& m) {
   Description out;
-  out.field("vehicle_id", m.vehicle_id).field("version", static_cast<long long>(m.version))
+  out.field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("version", static_cast<long long>(m.version))
       .field("vehicle_radius", m.vehicle_radius).field("obstacles", static_cast<long long>(m.obstacles.size()))
       .field("sensing_radius", m.sensing_radius).list("sensed_at", m.sensed_at);
   for (const auto& o : m.obstacles) {
@@ -256,7 +265,7 @@ std::string describe(const ObstacleMap& m) {
 }
 
 std::string describe(const NmpcRequest& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .field("map_version", static_cast<long long>(m.map_version)).field("horizon", static_cast<long long>(m.horizon))
       .field("state_dim", static_cast<long long>(m.state_dim)).field("input_dim", static_cast<long long>(m.input_dim))
       .list("x", m.x).list("v", m.v).list("warm_states", m.warm_states).list("warm_inputs", m.warm_inputs)
@@ -264,7 +273,7 @@ std::string describe(const NmpcRequest& m) {
 }
 
 std::string describe(const NmpcSolution& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .field("status", as_int(m.status)).field("solved", as_int(m.solved)).field("reason", m.reason)
       .field("map_version", static_cast<long long>(m.map_version)).field("horizon", static_cast<long long>(m.horizon))
       .field("state_dim", static_cast<long long>(m.state_dim)).field("input_dim", static_cast<long long>(m.input_dim))
@@ -274,7 +283,7 @@ std::string describe(const NmpcSolution& m) {
 }
 
 std::string describe(const GovernorStatus& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .list("v", m.v).list("r", m.r).field("kappa", m.kappa).dsm("dsm", m.dsm).dsm("dsm_candidate", m.dsm_candidate)
       .field("candidate_evaluated", as_int(m.candidate_evaluated)).field("decision", as_int(m.decision))
       .field("reason", m.reason).field("source", as_int(m.source))
@@ -285,7 +294,7 @@ std::string describe(const GovernorStatus& m) {
 }
 
 std::string describe(const SafetyStatus& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("seq", static_cast<long long>(m.seq))
+  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
       .field("sim_time_s", m.sim_time_s).field("min_clearance_m", m.min_clearance_m)
       .field("nearest_obstacle", static_cast<long long>(m.nearest_obstacle))
       .field("clearance_violated", as_int(m.clearance_violated))

@@ -49,6 +49,7 @@ class Distinct {
 dds::PlantState plant_state(Distinct& d) {
   dds::PlantState m;
   m.vehicle_id = "quad-1";
+  m.run_id = 0x1000000000000001ULL;
   m.seq = 41;
   m.sim_time_s = d.next();
   m.x = d.vector(6);
@@ -61,6 +62,7 @@ dds::PlantState plant_state(Distinct& d) {
 dds::ControlCommand control_command(Distinct& d) {
   dds::ControlCommand m;
   m.vehicle_id = "quad-2";
+  m.run_id = 0x2000000000000002ULL;
   m.seq = 42;
   m.u = d.vector(2);
   m.v = d.array<3>();
@@ -71,6 +73,7 @@ dds::ControlCommand control_command(Distinct& d) {
 dds::TargetReference target_reference(Distinct& d) {
   dds::TargetReference m;
   m.vehicle_id = "quad-3";
+  m.run_id = 0x3000000000000003ULL;
   m.seq = 3;
   m.r = d.array<3>();
   m.requested_at_s = d.next();
@@ -92,6 +95,7 @@ dds::Obstacle obstacle(Distinct& d, std::uint32_t id, dds::ShapeKind kind) {
 dds::ObstacleMap obstacle_map(Distinct& d) {
   dds::ObstacleMap m;
   m.vehicle_id = "quad-4";
+  m.run_id = 0x4000000000000004ULL;
   m.version = 9000000000ull;
   m.vehicle_radius = d.next();
   m.obstacles.push_back(obstacle(d, 7, dds::ShapeKind::kConvexPolytope));
@@ -104,6 +108,7 @@ dds::ObstacleMap obstacle_map(Distinct& d) {
 dds::NmpcRequest nmpc_request(Distinct& d) {
   dds::NmpcRequest m;
   m.vehicle_id = "quad-5";
+  m.run_id = 0x5000000000000005ULL;
   m.seq = 45;
   m.map_version = 12;
   m.horizon = 3;
@@ -120,6 +125,7 @@ dds::NmpcRequest nmpc_request(Distinct& d) {
 dds::NmpcSolution nmpc_solution(Distinct& d) {
   dds::NmpcSolution m;
   m.vehicle_id = "quad-6";
+  m.run_id = 0x6000000000000006ULL;
   m.seq = 46;
   m.status = dds::SolverStatus::kLineSearchFailure;
   m.solved = true;
@@ -154,6 +160,7 @@ dds::DsmParts dsm_parts(Distinct& d, std::int32_t critical_step) {
 dds::GovernorStatus governor_status(Distinct& d) {
   dds::GovernorStatus m;
   m.vehicle_id = "quad-7";
+  m.run_id = 0x7000000000000007ULL;
   m.seq = 47;
   m.v = d.array<3>();
   m.r = d.array<3>();
@@ -176,6 +183,7 @@ dds::GovernorStatus governor_status(Distinct& d) {
 dds::SafetyStatus safety_status(Distinct& d) {
   dds::SafetyStatus m;
   m.vehicle_id = "quad-8";
+  m.run_id = 0x8000000000000008ULL;
   m.seq = 48;
   m.sim_time_s = d.next();
   m.min_clearance_m = d.next();
@@ -216,6 +224,7 @@ std::vector<std::array<std::uint64_t, 3>> same(const std::vector<dds::Vec3>& val
 
 void expect_equal(const dds::PlantState& a, const dds::PlantState& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, sim_time_s);
   EXPECT_FIELD(a, b, x);
@@ -224,6 +233,7 @@ void expect_equal(const dds::PlantState& a, const dds::PlantState& b) {
 
 void expect_equal(const dds::ControlCommand& a, const dds::ControlCommand& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, u);
   EXPECT_FIELD(a, b, v);
@@ -232,6 +242,7 @@ void expect_equal(const dds::ControlCommand& a, const dds::ControlCommand& b) {
 
 void expect_equal(const dds::TargetReference& a, const dds::TargetReference& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, r);
   EXPECT_FIELD(a, b, requested_at_s);
@@ -239,6 +250,7 @@ void expect_equal(const dds::TargetReference& a, const dds::TargetReference& b) 
 
 void expect_equal(const dds::ObstacleMap& a, const dds::ObstacleMap& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, version);
   EXPECT_FIELD(a, b, vehicle_radius);
   EXPECT_FIELD(a, b, sensing_radius);
@@ -258,6 +270,7 @@ void expect_equal(const dds::ObstacleMap& a, const dds::ObstacleMap& b) {
 
 void expect_equal(const dds::NmpcRequest& a, const dds::NmpcRequest& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, map_version);
   EXPECT_FIELD(a, b, horizon);
@@ -272,6 +285,7 @@ void expect_equal(const dds::NmpcRequest& a, const dds::NmpcRequest& b) {
 
 void expect_equal(const dds::NmpcSolution& a, const dds::NmpcSolution& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, status);
   EXPECT_FIELD(a, b, solved);
@@ -302,6 +316,7 @@ void expect_equal(const dds::DsmParts& a, const dds::DsmParts& b) {
 
 void expect_equal(const dds::GovernorStatus& a, const dds::GovernorStatus& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, v);
   EXPECT_FIELD(a, b, r);
@@ -328,6 +343,7 @@ void expect_equal(const dds::GovernorStatus& a, const dds::GovernorStatus& b) {
 
 void expect_equal(const dds::SafetyStatus& a, const dds::SafetyStatus& b) {
   EXPECT_FIELD(a, b, vehicle_id);
+  EXPECT_FIELD(a, b, run_id);
   EXPECT_FIELD(a, b, seq);
   EXPECT_FIELD(a, b, sim_time_s);
   EXPECT_FIELD(a, b, min_clearance_m);
@@ -390,6 +406,8 @@ RecordHeader full_header() {
   (*header.mutable_vendors())["nmpc"] = "fastdds";
   header.set_fgnmpc_version("9.9.9-test");
   header.set_notes("recorded by the unit test");
+  header.set_run_id("00000000000000ab");
+  header.set_vehicle_id("quad-1");
   return header;
 }
 
