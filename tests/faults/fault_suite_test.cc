@@ -1,5 +1,6 @@
 // The fault suite: `fgctl run` of the Fig. 3 world with faults injected at random (seeded) times —
-// kills, freezes and restarts of services, a slow, lossy or lying NMPC, a late map — and the
+// kills, freezes and restarts of services, a slow, lossy or lying NMPC, a late map, and signals
+// from outside (SIGKILL, SIGSEGV, SIGSTOP then SIGCONT sent to a service found by its pid) — and the
 // numbers that say the loop stayed alive and safe: constraint violations, steps without a command,
 // the largest command gap in real time, fallback steps, and whether the final r* was reached after
 // the faults cleared; in real time, one wake-up probe per CPU weighs each gap against what the
@@ -16,6 +17,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -30,6 +32,7 @@
 #include <signal.h>
 #include <sstream>
 #include <string>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
 #include <time.h>
@@ -60,6 +63,19 @@ std::string tail(const std::string& text, int lines) {
 
 std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/" + name + ".textproto"; }
 
+// A fault from outside, as a user's shell or a crashing library would cause it: a signal sent to a
+// service found among fgctl's children by its pid, at a random point of the flight. The chaos knows
+// pids and files only, not the simulated time: in real time it fires a wall-clock delay after the
+// record begins, in lockstep (a flight of a fraction of a second) once the record has grown to a
+// size. SIGSTOP is followed by SIGCONT after stop_s.
+struct Chaos {
+  int signal = 0;                  // SIGKILL, SIGSEGV or SIGSTOP
+  std::string service;             // nmpc | perception | governor: the process fg_<service>
+  double stop_s = 0.0;             // SIGSTOP: how long, wall clock
+  double after_s = 0.0;            // real time
+  std::uintmax_t after_bytes = 0;  // lockstep
+};
+
 struct Trial {
   int id = 0;
   std::string mode;           // lockstep | realtime
@@ -68,6 +84,7 @@ struct Trial {
   std::vector<std::string> kinds;
   std::vector<std::string> vendors;  // fgctl's own, then plant_sim, perception, governor, nmpc (empty: the default)
   unsigned seed = 0;
+  std::optional<Chaos> chaos;
 };
 
 struct Outcome {
@@ -94,6 +111,11 @@ struct Outcome {
   long nmpc_steps = 0;
   bool reached_final = false;
   double final_error_m = 0.0;
+  // The chaos: whether its signal reached a service before the run ended, and whether summary.json
+  // lists the death it caused (a killed service exits; a stopped one does not).
+  bool chaos_delivered = false;
+  bool chaos_death_listed = false;
+  bool chaos_restarted = false;
 };
 
 // The machine itself, probed during the real-time trials: on each CPU a thread pinned to it, in
@@ -176,18 +198,84 @@ class WakeupProbe {
   std::thread thread_;  // last: starts once the rest is built
 };
 
+// The processes whose parent is `parent` and whose name (/proc/PID/comm) is `name`.
+std::vector<pid_t> children_named(pid_t parent, const std::string& name) {
+  std::vector<pid_t> found;
+  std::error_code error;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", error)) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    // /proc/PID/stat: "pid (comm) state ppid ..."; comm may hold spaces and parentheses.
+    const std::string stat = read_file("/proc/" + pid + "/stat");
+    const auto open = stat.find('('), close = stat.rfind(')');
+    if (open == std::string::npos || close == std::string::npos || close < open) continue;
+    std::istringstream rest(stat.substr(close + 1));
+    char state = 0;
+    long ppid = 0;
+    if (rest >> state >> ppid && ppid == parent && stat.substr(open + 1, close - open - 1) == name)
+      found.push_back(static_cast<pid_t>(std::stol(pid)));
+  }
+  return found;
+}
+
+// Sends the chaos's signal to one fg_<service> child of fgctl (drawn by `pick` among them) at its
+// point of the flight; false when the run ended first.
+bool deliver_chaos(const Chaos& chaos, pid_t fgctl, const std::string& dir, unsigned pick) {
+  using Clock = std::chrono::steady_clock;
+  auto ended = [&] {
+    siginfo_t info{};
+    return waitid(P_PID, static_cast<id_t>(fgctl), &info, WEXITED | WNOHANG | WNOWAIT) != 0 || info.si_pid == fgctl;
+  };
+  std::optional<Clock::time_point> record_began;
+  for (;;) {
+    if (ended()) return false;
+    const std::uintmax_t bytes = record_bytes(dir);
+    if (bytes > 0 && !record_began) record_began = Clock::now();
+    const bool due = chaos.after_bytes > 0 ? bytes >= chaos.after_bytes
+                                           : record_began && Clock::now() - *record_began >= std::chrono::duration<double>(chaos.after_s);
+    if (due) break;
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  const std::vector<pid_t> victims = children_named(fgctl, "fg_" + chaos.service);
+  if (victims.empty()) return false;
+  const pid_t victim = victims[pick % victims.size()];
+  if (kill(victim, chaos.signal) != 0) return false;
+  if (chaos.signal == SIGSTOP) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(chaos.stop_s));
+    kill(victim, SIGCONT);
+  }
+  return true;
+}
+
 Outcome run_trial(const Trial& t, const std::string& dir) {
   Outcome o;
   const int domain = kFirstDomain + t.id % kDomains;
-  const std::string args = std::string(FG_FGCTL) + " run --quiet --no-figures --json --mode " + t.mode +
-                           " --domain " + std::to_string(domain) + " --scenario " + t.scenario_path + " --out " + dir +
-                           " --timeout-s 240 " + t.flags + " > " + dir + ".stdout";
+  const std::string shell_command = std::string("exec ") + FG_NETNS_RUN + " " + FG_FGCTL + " run --quiet --no-figures --json --mode " +
+                              t.mode + " --domain " + std::to_string(domain) + " --scenario " + t.scenario_path +
+                              " --out " + dir + " --timeout-s 240 " + t.flags + " > " + dir + ".stdout 2> " + dir + ".stderr";
   std::filesystem::create_directories(std::filesystem::path(dir).parent_path());
-  const fg::testing::ProcessResult run = fg::testing::run_fgctl(FG_NETNS_RUN, args);
-  o.exit_code = run.exit_code;
-  o.output = run.output + read_file(dir + ".stdout");  // what it printed: its JSON, or why it failed
+  // netns_run.sh, unshare and sh each exec the next: the child's pid is fgctl's, the services are its children.
+  const pid_t fgctl = fork();
+  if (fgctl < 0) return o;
+  if (fgctl == 0) {
+    const rlimit no_core{0, 0};  // a SIGSEGV'd service leaves no core file behind
+    setrlimit(RLIMIT_CORE, &no_core);
+    execl("/bin/sh", "sh", "-c", shell_command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (t.chaos) o.chaos_delivered = deliver_chaos(*t.chaos, fgctl, dir, t.seed);
+  int status = 0;
+  waitpid(fgctl, &status, 0);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.output = read_file(dir + ".stderr") + read_file(dir + ".stdout");  // why it failed, or its JSON
   fg::record::RunSummary summary;
   if (!google::protobuf::util::JsonStringToMessage(read_file(dir + "/summary.json"), &summary).ok()) return o;
+  if (t.chaos && o.chaos_delivered)
+    for (const auto& event : summary.service_events()) {
+      if (event.service().rfind(t.chaos->service, 0) != 0) continue;
+      o.chaos_death_listed = event.exit().find("signal " + std::to_string(t.chaos->signal) + " ") != std::string::npos;
+      o.chaos_restarted = event.restarted_at_s().has_number_value();
+    }
   o.violations = summary.safety().violations();
   o.steps = summary.steps();
   if (summary.targets_size() > 0) {
@@ -304,7 +392,25 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
   for (int i = 0; i < count; ++i) {
     const double at = uniform(1.0, 9.0);
     char spec[128];
-    switch (pick(9)) {
+    const int draw = pick(12);
+    if (draw >= 9) {  // from outside, by pid: at most one per trial
+      spec[0] = '\0';
+      if (t.chaos) continue;
+      static const char* const kServices[] = {"nmpc", "perception", "governor"};
+      static const int kSignals[] = {SIGKILL, SIGSEGV, SIGSTOP};
+      Chaos chaos;
+      chaos.signal = kSignals[draw - 9];
+      chaos.service = kServices[pick(3)];
+      if (chaos.signal == SIGSTOP) chaos.stop_s = uniform(0.2, 3.0);
+      // The flight's 1..9 s: in real time as wall-clock time after the record began; in lockstep as
+      // the record's size then (fault_fig3's record grows by about 38 kB a simulated second).
+      if (mode == "lockstep") chaos.after_bytes = static_cast<std::uintmax_t>(38e3 * at);
+      else chaos.after_s = at;
+      t.kinds.push_back(std::string("from outside: SIG") + sigabbrev_np(chaos.signal) + " " + chaos.service);
+      t.chaos = chaos;
+      continue;
+    }
+    switch (draw) {
       case 0:
         std::snprintf(spec, sizeof spec, " --fault kill:nmpc@%.2f --nmpc-replicas 2", at);
         t.kinds.push_back("kill nmpc (1 of 2 replicas)");
@@ -373,6 +479,16 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
   return t;
 }
 
+std::string describe(const Chaos& c) {
+  char text[128];
+  std::snprintf(text, sizeof text, " [from outside: SIG%s fg_%s", sigabbrev_np(c.signal), c.service.c_str());
+  std::string out = text;
+  if (c.signal == SIGSTOP) out += " for " + std::to_string(c.stop_s).substr(0, 4) + " s";
+  if (c.after_bytes > 0) out += " once the record holds " + std::to_string(c.after_bytes / 1000) + " kB]";
+  else out += " " + std::to_string(c.after_s).substr(0, 4) + " s after the record began]";
+  return out;
+}
+
 using WakeupProbes = std::vector<std::unique_ptr<WakeupProbe>>;  // one per CPU
 
 // The largest stall any CPU's probe saw within [from_ns, to_ns], s.
@@ -408,7 +524,8 @@ std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string
                   outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].gap_state_interval_s,
                   outcomes[i].gap_governor_step_s, outcomes[i].gap_machine_stall_s, outcomes[i].gap_at_s, outcomes[i].fallback_steps,
                   outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
-                  outcomes[i].final_error_m, trials[i].flags.c_str());
+                  outcomes[i].final_error_m,
+                  (trials[i].flags + (trials[i].chaos ? describe(*trials[i].chaos) + (outcomes[i].chaos_delivered ? "" : " (not delivered: the run ended first)") : "")).c_str());
       std::fflush(stdout);
     }
   };
@@ -470,7 +587,9 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   std::map<std::string, int> vendor_processes, systems;  // processes on each vendor; trials all on one, or mixed
   std::vector<std::string> failures;  // reported after the table, so that the end of a long log names them
   long violations = 0, without_command_lockstep = 0, without_command_realtime = 0, fallback = 0, degraded = 0,
-       reached = 0, failed_runs = 0, gaps_over = 0, gaps_over_beyond_stalls = 0;
+       reached = 0, failed_runs = 0, gaps_over = 0, gaps_over_beyond_stalls = 0, chaos_drawn = 0, chaos_delivered = 0,
+       chaos_deaths = 0, chaos_deaths_listed = 0, chaos_restarts = 0, without_command_governor_down = 0,
+       governor_down_trials = 0, realtime_timed = 0;
   double gap = 0.0, gap_state_interval = 0.0, gap_governor_step = 0.0, gap_machine_stall = 0.0, gap_at = 0.0;
   std::string gap_trial;  // the faults of the trial with the largest gap
   for (std::size_t i = 0; i < trials.size(); ++i) {
@@ -481,26 +600,48 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
     if (!v.empty()) ++systems[one_vendor ? "all " + v.front() : "mixed"];
     const Outcome& o = outcomes[i];
     const bool realtime_trial = trials[i].mode == "realtime";
+    const std::optional<Chaos>& chaos = trials[i].chaos;
+    // A governor dead or stopped from outside: its steps without a command are the plant failsafe's
+    // by design (in lockstep after the 2 s command timeout), counted apart from the timings below.
+    const bool governor_from_outside = chaos && o.chaos_delivered && chaos->service == "governor";
     failed_runs += !o.completed;
     violations += std::max(o.violations, 0L);
-    (realtime_trial ? without_command_realtime : without_command_lockstep) += o.steps_without_command;
+    if (governor_from_outside) {
+      without_command_governor_down += o.steps_without_command;
+      ++governor_down_trials;
+    } else {
+      (realtime_trial ? without_command_realtime : without_command_lockstep) += o.steps_without_command;
+    }
     fallback += o.fallback_steps;
     degraded += o.degraded_steps;
     reached += o.reached_final;
-    if (o.max_command_gap_s > gap) {
+    if (!governor_from_outside && o.max_command_gap_s > gap) {
       gap = o.max_command_gap_s;
       gap_state_interval = o.gap_state_interval_s;
       gap_governor_step = o.gap_governor_step_s;
       gap_machine_stall = o.gap_machine_stall_s;
       gap_at = o.gap_at_s;
-      gap_trial = "trial " + std::to_string(trials[i].id) + ":" + trials[i].flags;
+      gap_trial = "trial " + std::to_string(trials[i].id) + ":" + trials[i].flags + (chaos ? describe(*chaos) : "");
     }
-    gaps_over += realtime_trial && o.max_command_gap_s > 1.5 * kTs;
-    gaps_over_beyond_stalls += realtime_trial && o.gaps_over_beyond_stalls > 0;
-    const std::string trial = "trial " + std::to_string(trials[i].id) + " (" + trials[i].mode + "," + trials[i].flags + "): ";
+    realtime_timed += realtime_trial && !governor_from_outside;
+    gaps_over += realtime_trial && !governor_from_outside && o.max_command_gap_s > 1.5 * kTs;
+    gaps_over_beyond_stalls += realtime_trial && !governor_from_outside && o.gaps_over_beyond_stalls > 0;
+    const std::string trial = "trial " + std::to_string(trials[i].id) + " (" + trials[i].mode + "," + trials[i].flags +
+                              (chaos ? describe(*chaos) : "") + "): ";
+    const bool chaos_death = chaos && o.chaos_delivered && chaos->signal != SIGSTOP;
+    chaos_drawn += chaos.has_value();
+    chaos_delivered += o.chaos_delivered;
+    chaos_deaths += chaos_death;
+    // Listed always; started again within the flight in real time (a lockstep flight may end inside
+    // the supervisor's 200 ms backoff: counted).
+    chaos_deaths_listed += chaos_death && o.chaos_death_listed;
+    chaos_restarts += chaos_death && o.chaos_restarted;
+    if (chaos_death && !o.chaos_death_listed) failures.push_back(trial + "summary.json does not list the death from outside");
+    if (chaos_death && realtime_trial && !o.chaos_restarted)
+      failures.push_back(trial + "summary.json does not list the restart of the service killed from outside");
     if (!o.completed) failures.push_back(trial + "did not complete, exit " + std::to_string(o.exit_code) + "; its output ends\n" + tail(o.output, 8));
     if (o.violations != 0) failures.push_back(trial + std::to_string(o.violations) + " constraint violations");
-    if (!realtime_trial && o.steps_without_command != 0)
+    if (!realtime_trial && o.steps_without_command != 0 && !governor_from_outside)
       failures.push_back(trial + std::to_string(o.steps_without_command) + " steps without a command");
     if (!o.reached_final) failures.push_back(trial + "final r* not reached, final error " + std::to_string(o.final_error_m) + " m");
   }
@@ -515,11 +656,17 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   table << "; trials:";
   for (const auto& [system, n] : systems) table << " " << system << " " << n;
   table << " |\n";
+  table << "| faults from outside (a signal by pid) delivered while the run flew | " << chaos_delivered << " of "
+        << chaos_drawn << " drawn (the rest: the lockstep flight ended before their time) |\n";
+  table << "| deaths from outside (SIGKILL, SIGSEGV): listed in summary.json / the service started again within the flight | "
+        << chaos_deaths_listed << " / " << chaos_restarts << " of " << chaos_deaths << " |\n";
   table << "| runs that did not complete | " << failed_runs << " |\n";
   table << "| constraint violations | " << violations << " |\n";
   table << "| steps without a command, lockstep | " << without_command_lockstep << " |\n";
   table << "| steps without a command, real time (timing: reported, not asserted) | " << without_command_realtime
         << " |\n";
+  table << "| steps without a command in the trials whose governor was killed or stopped from outside (the plant's failsafe; left out of the rows around) | "
+        << without_command_governor_down << " in " << governor_down_trials << " trials |\n";
   table << "| max command gap, real time (between the governor's writes) | " << gap * 1e3 << " ms (1.5 Ts = "
         << 1.5 * kTs * 1e3 << " ms) |\n";
   table << "| the largest gap's plant state interval / governor step (state taken → command written) | "
@@ -528,9 +675,9 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   table << "| the largest gap: when, and its trial's faults | t = " << gap_at << " s; " << gap_trial << " |\n";
   table << "| the largest gap's machine stall (the wake-up probes' largest lateness within it, any CPU) | "
         << gap_machine_stall * 1e3 << " ms |\n";
-  table << "| real-time trials with a gap over 1.5 Ts | " << gaps_over << " of " << realtime << " |\n";
+  table << "| real-time trials with a gap over 1.5 Ts | " << gaps_over << " of " << realtime_timed << " |\n";
   table << "| real-time trials with a gap over 1.5 Ts even without the machine's stall within it | "
-        << gaps_over_beyond_stalls << " of " << realtime << " |\n";
+        << gaps_over_beyond_stalls << " of " << realtime_timed << " |\n";
   table << "| the machine during the real-time trials (wake-up probes: one per CPU, SCHED_FIFO 30, above the loop, 5 ms periods) | "
         << probe_summary << " |\n";
   table << "| fallback steps (POSS) | " << fallback << " |\n";

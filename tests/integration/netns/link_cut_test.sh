@@ -20,12 +20,14 @@ violations=$(grep -o '"violations": *"[0-9]*"' "$out/summary.json" | grep -o '[0
 without_command=$(grep -o '[0-9]* steps without a command in time' "$out/logs/plant.log" | grep -o '^[0-9]*' || echo missing)
 # trajectory.csv: t is column 2, the command's source column 15 (nmpc | fallback | psc). The
 # harness's flight time (its clock started on the plant's log line, polled every 20 ms, and read
-# after `ip link set` returns) and the steps' simulated times differ by tens of ms: a step that
-# began up to 2 Ts before the recorded cut may be its first (seen: the 2 fallback steps before
-# degraded mode at t = 4.95 and 5.00 s, the cut recorded at 5.025 s), and the steps within 0.2 s
-# of either end of the cut are left out of what must hold while it lasts.
+# after `ip link set` returns) and the steps' simulated times differ by up to about 0.2 s (the
+# governor begins line 2 on the newest of its first 100 ms of states, and the plant's clock waits
+# for the first command): a step that began up to 6 Ts before the recorded cut may be its first
+# (seen: the 2 fallback steps before degraded mode at t = 4.85 and 4.90 s, the cut recorded at
+# 5.028 s), and the steps within 0.2 s of either end of the cut are left out of what must hold
+# while it lasts.
 read -r first_off first_source cut_steps cut_nmpc nmpc_back <<< "$(awk -F, -v down="$down" -v up="$up" '
-  NR > 1 && $2 >= down - 0.1 && $15 != "nmpc" && off == "" { off = $2; source = $15 }
+  NR > 1 && $2 >= down - 0.3 && $15 != "nmpc" && off == "" { off = $2; source = $15 }
   NR > 1 && $2 >= down + 0.2 && $2 <= up - 0.2 { steps++; nmpc += $15 == "nmpc" }
   NR > 1 && $2 >= up && $15 == "nmpc" && back == "" { back = $2 }
   END { printf "%s %s %d %d %s\n", off == "" ? "never" : off, source == "" ? "none" : source, steps, nmpc,

@@ -46,13 +46,8 @@ TEST_P(ArrivalRun, LockstepReachesEveryTargetSafelyAsTheSimDoes) {
   EXPECT_EQ(summary.safety().violations(), 0);
   for (const auto& t : summary.targets())
     EXPECT_TRUE(t.reached_at_s().has_number_value()) << name << ": target [" << t.r(0) << ", " << t.r(1) << "] never reached";
-  const auto distributed = fg::testing::states_and_inputs(run + "/trajectory.csv");
-  const auto in_process = fg::testing::states_and_inputs(sim + "/trajectory.csv");
-  ASSERT_EQ(distributed.size(), in_process.size());
-  double worst = 0.0;
-  for (std::size_t k = 0; k < in_process.size(); ++k)
-    for (std::size_t j = 2; j < in_process[k].size(); ++j) worst = std::max(worst, std::abs(distributed[k][j] - in_process[k][j]));
-  EXPECT_LT(worst, 1e-9) << name << ": the lockstep run left the in-process trajectory";
+  const auto d = fg::testing::trajectory_difference(run + "/trajectory.csv", sim + "/trajectory.csv");
+  EXPECT_LT(d.largest, 1e-9) << name << ": the lockstep run left the in-process trajectory at step " << d.at_step;
   std::filesystem::remove_all(sim);
   std::filesystem::remove_all(run);
 }

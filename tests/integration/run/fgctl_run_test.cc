@@ -32,7 +32,6 @@ namespace {
 using fg::testing::ProcessResult;
 using fg::testing::read_file;
 using fg::testing::read_summary;
-using fg::testing::states_and_inputs;
 
 fg::testing::ProcessResult run_fgctl(const std::string& args) { return fg::testing::run_fgctl(FG_FGCTL, args); }
 
@@ -117,19 +116,8 @@ TEST_P(LockstepRun, EqualsInProcessTrajectoryAndReportReproducesSummary) {
   }
   expect_safe_and_complete(summary);
 
-  const auto distributed = states_and_inputs(dir + "/trajectory.csv");
-  const auto in_process = states_and_inputs(reference_dir_ + "/trajectory.csv");
-  ASSERT_EQ(distributed.size(), in_process.size());
-  double worst = 0.0;
-  std::size_t worst_row = 0;
-  for (std::size_t k = 0; k < in_process.size(); ++k) {
-    ASSERT_EQ(distributed[k].size(), in_process[k].size());
-    for (std::size_t j = 2; j < in_process[k].size(); ++j) {
-      const double d = std::abs(distributed[k][j] - in_process[k][j]);
-      if (d > worst) worst = d, worst_row = k;
-    }
-  }
-  EXPECT_LE(worst, 1e-9) << "largest difference at step " << worst_row;
+  const auto flown = fg::testing::trajectory_difference(dir + "/trajectory.csv", reference_dir_ + "/trajectory.csv");
+  EXPECT_LE(flown.largest, 1e-9) << "largest difference at step " << flown.at_step;
 
   const std::string report_dir = dir + "/from_record";
   const auto rep = run_fgctl("report " + dir + "/record.fgrec --no-figures --quiet --out " + report_dir);
