@@ -23,6 +23,7 @@ run table1 --nmpc-alone --out "$out/table1" "$@"
 run fig4 --out "$out/fig4" "$@"
 run fig5 --out "$out/fig5" "$@"
 run arrival --out "$out/arrival" "$@"
+run convergence "$@"
 run services --out "$out/services" "$@"
 sh bench/dds/run_dds_bench.sh --results docs/RESULTS.md >/dev/null
 echo "results: wrote docs/RESULTS.md and docs/figures/ (runs under $out/)" >&2

@@ -331,6 +331,7 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   out.nmpc.horizon = t.horizon();
   out.nmpc.sqp_max_iterations = t.sqp_max_iterations();
   out.nmpc.qp_max_iterations = t.qp_max_iterations();
+  out.nmpc.exact_hessian = t.sqp_exact_hessian();
   out.model_substeps = t.model_substeps();
   out.plant_substeps = t.plant_substeps();
 

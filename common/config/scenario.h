@@ -28,6 +28,7 @@ struct NmpcTuning {
   int horizon = 5;
   int sqp_max_iterations = 15;
   int qp_max_iterations = 25;
+  bool exact_hessian = true;  // Tuning.sqp_exact_hessian
 };
 
 // A scenario with every default applied and every number checked.

@@ -62,6 +62,32 @@ class DiscreteModel {
   State step(const State& x, const Input& u) const { return integrate<double>(x, u); }
 
   // A = ∂f/∂x, B = ∂f/∂u at (x, u) (33), exact derivatives of the RK4 map by forward AutoDiff.
+  using JointMatrix = Eigen::Matrix<double, kStates + kInputs, kStates + kInputs>;
+
+  // Σ_j λ_j ∇²f_j(x, u) over z = (x, u): the dynamics' part of the Hessian of the SQP's Lagrangian
+  // (beyond Appendix A's Gauss-Newton Hessian, which leaves it out), exact, by forward-over-forward
+  // AutoDiff through the integrator.
+  JointMatrix weighted_hessian(const State& x, const Input& u, const State& lambda) const {
+    constexpr int kJoint = kStates + kInputs;
+    using Inner = Eigen::AutoDiffScalar<Eigen::Matrix<double, kJoint, 1>>;
+    using Outer = Eigen::AutoDiffScalar<Eigen::Matrix<Inner, kJoint, 1>>;
+    auto variable = [](double value, int index) {
+      Outer out(Inner(value, kJoint, index));
+      for (int k = 0; k < kJoint; ++k) out.derivatives()(k) = Inner(k == index ? 1.0 : 0.0, Eigen::Matrix<double, kJoint, 1>::Zero());
+      return out;
+    };
+    Eigen::Matrix<Outer, kStates, 1> xd;
+    Eigen::Matrix<Outer, kInputs, 1> ud;
+    for (int i = 0; i < kStates; ++i) xd(i) = variable(x(i), i);
+    for (int j = 0; j < kInputs; ++j) ud(j) = variable(u(j), kStates + j);
+    const Eigen::Matrix<Outer, kStates, 1> next = integrate<Outer>(xd, ud);
+    Outer weighted(0.0);
+    for (int i = 0; i < kStates; ++i) weighted += Outer(lambda(i)) * next(i);
+    JointMatrix h;
+    for (int k = 0; k < kJoint; ++k) h.row(k) = weighted.derivatives()(k).derivatives().transpose();
+    return 0.5 * (h + h.transpose());
+  }
+
   void jacobians(const State& x, const Input& u, StateMatrix* a, InputMatrix* b, State* fx = nullptr) const {
     using Derivatives = Eigen::Matrix<double, kStates + kInputs, 1>;
     using Dual = Eigen::AutoDiffScalar<Derivatives>;
@@ -81,14 +107,16 @@ class DiscreteModel {
   template <class S>
   Eigen::Matrix<S, kStates, 1> integrate(const Eigen::Matrix<S, kStates, 1>& x0,
                                          const Eigen::Matrix<S, kInputs, 1>& u) const {
-    const double h = sample_time_ / substeps_;
+    // The constants in S: Eigen multiplies a vector of nested AutoDiff scalars by its own scalar only.
+    const double step = sample_time_ / substeps_;
+    const S h(step), half_h(0.5 * step), sixth_h(step / 6.0), two(2.0);
     Eigen::Matrix<S, kStates, 1> x = x0;
     for (int s = 0; s < substeps_; ++s) {
       const Eigen::Matrix<S, kStates, 1> k1 = continuous_.derivative(x, u);
-      const Eigen::Matrix<S, kStates, 1> k2 = continuous_.derivative(Eigen::Matrix<S, kStates, 1>(x + (0.5 * h) * k1), u);
-      const Eigen::Matrix<S, kStates, 1> k3 = continuous_.derivative(Eigen::Matrix<S, kStates, 1>(x + (0.5 * h) * k2), u);
+      const Eigen::Matrix<S, kStates, 1> k2 = continuous_.derivative(Eigen::Matrix<S, kStates, 1>(x + half_h * k1), u);
+      const Eigen::Matrix<S, kStates, 1> k3 = continuous_.derivative(Eigen::Matrix<S, kStates, 1>(x + half_h * k2), u);
       const Eigen::Matrix<S, kStates, 1> k4 = continuous_.derivative(Eigen::Matrix<S, kStates, 1>(x + h * k3), u);
-      x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      x += sixth_h * (k1 + two * k2 + two * k3 + k4);
     }
     return x;
   }

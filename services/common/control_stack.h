@@ -37,6 +37,7 @@ struct ControlStack {
     control::nmpc::SqpSettings s;
     s.max_iterations = scenario.nmpc.sqp_max_iterations;
     s.max_qp_iterations = scenario.nmpc.qp_max_iterations;
+    s.exact_hessian = scenario.nmpc.exact_hessian;
     return s;
   }
 

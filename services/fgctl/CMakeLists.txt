@@ -1,5 +1,5 @@
 add_executable(fgctl main.cc sim_command.cc summary_table.cc run_command.cc run_outputs_writer.cc supervisor.cc process.cc topic_tap.cc
-               in_process_run.cc bench_command.cc bench_arrival.cc arrival_worlds.cc bench_table1.cc bench_figures.cc bench_services.cc bench_support.cc)
+               in_process_run.cc bench_command.cc bench_arrival.cc bench_convergence.cc arrival_worlds.cc bench_table1.cc bench_figures.cc bench_services.cc bench_support.cc)
 target_link_libraries(fgctl PRIVATE fg_service_common fg_topic_record fg_record fg_config fg_control fg_cli fg_dds)
 fg_strict(fgctl)
 target_compile_definitions(fgctl PRIVATE FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

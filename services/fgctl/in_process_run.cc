@@ -17,8 +17,28 @@ bool is_known_controller(const std::string& name) {
 
 bool uses_nmpc(const std::string& controller) { return controller == "fg-nmpc" || controller == "nmpc"; }
 
+namespace {
+
+// The in-process NMPC client, its replies shown to an observer on their way back.
+class ObservedNmpcClient final : public control::nmpc::NmpcClient<services::Model> {
+ public:
+  ObservedNmpcClient(control::nmpc::NmpcClient<services::Model>& inner, const SolveObserver& observer)
+      : inner_(&inner), observer_(&observer) {}
+  control::nmpc::NmpcReply<services::Model> solve(const control::nmpc::NmpcRequest<services::Model>& request) override {
+    auto reply = inner_->solve(request);
+    if (*observer_) (*observer_)(request, reply);
+    return reply;
+  }
+
+ private:
+  control::nmpc::NmpcClient<services::Model>* inner_;
+  const SolveObserver* observer_;
+};
+
+}  // namespace
+
 InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::string& controller, int horizon,
-                            const std::function<void(int k, int steps)>& progress) {
+                            const std::function<void(int k, int steps)>& progress, const SolveObserver& on_solve) {
   using services::Model;
   if (!is_known_controller(controller))
     throw std::invalid_argument("unknown controller '" + controller + "' (known: fg-nmpc, nmpc, erg-psc)");
@@ -31,7 +51,8 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
   geometry::SensedWorld sensed(truth, scenario.sensing_radius);
   sensed.sense(stack.plant.position(scenario.initial_state));
   geometry::ObstacleMap known = sensed.known_map();
-  control::nmpc::InProcessNmpcClient<Model> client(stack.ocp, stack.sqp, known);
+  control::nmpc::InProcessNmpcClient<Model> solver(stack.ocp, stack.sqp, known);
+  ObservedNmpcClient client(solver, on_solve);
   std::unique_ptr<control::Controller<Model>> law;
   if (controller == "erg-psc") law = std::make_unique<control::ErgPsc<Model>>(stack.law, known, scenario.governor);
   else if (controller == "fg-nmpc")

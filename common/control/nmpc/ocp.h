@@ -10,6 +10,7 @@
 #include "common/geometry/obstacle_map.h"
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -124,9 +125,15 @@ class Ocp {
   }
 
   // The QP (32) at the trajectory t: Gauss-Newton Hessian (35) of the quadratic costs, gradients
-  // (36), dynamics linearised by (33), rows by (34), input bounds shifted to the deltas.
+  // (36), dynamics linearised by (33), rows by (34), input bounds shifted to the deltas. With
+  // `costates` (y_{i+1}, the multipliers of f(ξ_i, μ_i) − ξ_{i+1}, for i < N), each stage's Hessian
+  // also holds the dynamics' curvature Σ_j y_{i+1,j} ∇²f_j (beyond Appendix A: without it the SQP
+  // converges only linearly, the costates being ~1e4 here; docs/RESULTS.md, "convergence"), as it is
+  // (kExact: the Lagrangian's, the QP may be non-convex) or projected onto the positive
+  // semidefinite cone (kProjected: convex).
+  enum class Curvature { kExact, kProjected };
   void linearize(const Trajectory<Model>& t, const State& x0, const Reference& v, const geometry::ObstacleMap& map,
-                 Problem* qp) const {
+                 Problem* qp, const std::vector<State>* costates = nullptr, Curvature curvature = Curvature::kProjected) const {
     const auto& model = law_->model();
     const auto& plant = model.continuous();
     const State x_eq = plant.equilibrium_state(v);
@@ -140,6 +147,7 @@ class Ocp {
       stage.Q = 2.0 * q_;  // (35)
       stage.R = 2.0 * r_;
       stage.S.setZero();
+      if (costates) add_curvature(xi, ui, (*costates)[static_cast<std::size_t>(i)], curvature, &stage);
       stage.q = 2.0 * q_ * (xi - x_eq);  // (36)
       stage.r = 2.0 * r_ * (ui - u_eq);
       State fx;
@@ -172,6 +180,32 @@ class Ocp {
   const Input& input_upper() const { return upper_; }
 
  private:
+  // The stage Hessian [Q Sᵀ; S R] plus Σ y_j ∇²f_j; kProjected raises its eigenvalues below a floor
+  // to it (the "project" convexification of acados; Verschueren et al., 2017): a convex QP whose
+  // step is a descent direction of the merit function.
+  template <class Stage>
+  void add_curvature(const State& x, const Input& u, const State& costate, Curvature curvature, Stage* stage) const {
+    using Joint = typename Model::JointMatrix;
+    Joint h = law_->model().weighted_hessian(x, u, costate);
+    h.template topLeftCorner<NX, NX>() += stage->Q;
+    h.template bottomRightCorner<NU, NU>() += stage->R;
+    h.template bottomLeftCorner<NU, NX>() += stage->S;
+    h.template topRightCorner<NX, NU>() += stage->S.transpose();
+    if (curvature == Curvature::kExact) {
+      stage->Q = h.template topLeftCorner<NX, NX>();
+      stage->R = h.template bottomRightCorner<NU, NU>();
+      stage->S = h.template bottomLeftCorner<NU, NX>();
+      return;
+    }
+    const Eigen::SelfAdjointEigenSolver<Joint> eigen(h);
+    const double floor = kCurvatureFloor * std::max(1.0, eigen.eigenvalues().cwiseAbs().maxCoeff());
+    const Joint projected = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(floor).asDiagonal() * eigen.eigenvectors().transpose();
+    stage->Q = 0.5 * (projected.template topLeftCorner<NX, NX>() + projected.template topLeftCorner<NX, NX>().transpose());
+    stage->R = 0.5 * (projected.template bottomRightCorner<NU, NU>() + projected.template bottomRightCorner<NU, NU>().transpose());
+    stage->S = projected.template bottomLeftCorner<NU, NX>();
+  }
+  static constexpr double kCurvatureFloor = 1e-9;
+
   template <class Rows>
   void fill_rows(const State& x, const geometry::ObstacleMap& map, Rows* e, Eigen::VectorXd* c, Eigen::VectorXd* rs) const {
     node_constraints(x, map, &scratch_);

@@ -1,8 +1,12 @@
 #pragma once
-// SQP for the OCP (Appendix A): Gauss-Newton QPs (32) solved by the structured interior-point
-// solver, the update (37) with a backtracking line search on the exact ℓ1 penalty merit function
+// SQP for the OCP (Appendix A): QPs (32) solved by the structured interior-point solver, the update
+// (37) with a backtracking line search on the exact ℓ1 penalty merit function
 // φ(w) = J(w) + ν (‖ξ_0 − x(k)‖₁ + Σ ‖f(ξ_i, μ_i) − ξ_{i+1}‖₁) ([39, Algorithm 6.7]; Nocedal & Wright
-// Alg. 18.3), ν above the largest costate, Armijo condition, halving α.
+// Alg. 18.3), ν above the largest costate, Armijo condition, halving α. Beyond Appendix A's
+// Gauss-Newton Hessian, the QPs hold the dynamics' curvature weighted by the last costates
+// (SqpSettings::exact_hessian): with Gauss-Newton the SQP converged only linearly (rate 0.5-0.7,
+// the ignored curvature weighted by costates ~1e4 dominating R), and at N = 40 a fifth of the Fig. 3
+// solves ran out of their 15 iterations; docs/RESULTS.md, "convergence", has the measurements.
 #include "common/control/nmpc/ocp.h"
 #include "common/control/qp/ipm_solver.h"
 
@@ -10,6 +14,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace fg::control::nmpc {
 
@@ -19,15 +24,32 @@ const char* to_string(SqpStatus status);
 struct SqpSettings {
   int max_iterations = 15;     // SQP iterations (paper: 15)
   int max_qp_iterations = 25;  // per QP (paper: 25)
-  // Converged when the relative KKT residual of the NLP <= kkt_tolerance ... With the Gauss-Newton
-  // Hessian the SQP converges linearly (rate 0.5-0.7 measured on Fig. 3 at N = 40: the ignored
-  // curvature of the dynamics, weighted by costates ~1e4, dominates R); 1e-6 then needs ~25
-  // iterations and sent a third of the N = 40 steps to the fallback; 1e-5 needs 10-15.
+  // Converged when the relative KKT residual of the NLP <= kkt_tolerance ... (with the curvature the
+  // residual at convergence is typically 1e-10: the last step is superlinear).
   double kkt_tolerance = 1e-5;
   double dynamics_tolerance = 1e-8;  // ... and the equality violation (ℓ1) <= this
   double armijo = 1e-4;
   double min_step = 1.0 / 1024.0;
   double penalty_margin = 1.0;  // ν = max(ν, ‖y‖∞ + margin)
+  bool trace = false;           // fill SqpResult::trace (the convergence benchmark)
+  // From the second iteration on, the QP's Hessian holds the dynamics' curvature weighted by the
+  // last QP's costates (Ocp::linearize); false: Appendix A's Gauss-Newton Hessian throughout.
+  bool exact_hessian = true;
+};
+
+// One SQP iteration, as the convergence benchmark reads it (SqpSettings::trace).
+struct SqpIteration {
+  double kkt_residual = 0.0;        // at the iterate, before the step
+  double dynamics_violation = 0.0;  // ℓ1, at the iterate
+  double constraint_violation = 0.0;
+  double merit = 0.0;               // φ at the iterate, with this iteration's ν
+  double slope = 0.0;               // Dφ along the QP step
+  double penalty = 0.0;             // ν
+  double step = 0.0;                // α taken (0: none, the last iteration)
+  int qp_iterations = 0;
+  int active_soft_rows = 0;         // soft rows with a positive slack in the QP's solution
+  int active_bounds = 0;            // input bounds the QP's solution holds at the bound
+  const char* hessian = "";         // the QP's Hessian: exact, projected or gauss-newton
 };
 
 template <class Model>
@@ -43,6 +65,7 @@ struct SqpResult {
   double dynamics_violation = 0.0;
   double constraint_violation = 0.0;  // max soft-row value (> 0: a slack is in use)
   std::string detail;
+  std::vector<SqpIteration> trace;    // SqpSettings::trace
 };
 
 template <class Model>
@@ -91,60 +114,90 @@ class SqpSolver {
     double penalty = 0.0;
     Trajectory<Model>& w = out.trajectory;
     Trajectory<Model> trial = w;
+    bool have_costates = false;  // the first QP has none yet: Gauss-Newton
     for (int it = 1; it <= settings_.max_iterations; ++it) {
       if (Clock::now() > deadline) return fail(out, SqpStatus::kDeadline, "deadline passed");
       out.iterations = it;
-      ocp_->linearize(w, x, v, map, problem_.get());
-      // Warm start at δ = 0: the iterate is the best guess of the solution (measured here: 14-17
-      // interior-point iterations instead of 22-80 from the solver's cold start).
-      const qp::Status qs = qp_->solve(*problem_, zero_states_, zero_inputs_, &solution_);
-      out.qp_iterations += solution_.iterations;
-      if (qs != qp::Status::kSolved) {
-        // A QP stopped at its iteration limit still gives a usable direction if it is nearly solved.
-        // (An infeasible QP can look stationary at its limit: its rows and gap must be small too.)
-        const auto& res = solution_.residuals;
-        if (!(qs == qp::Status::kMaxIterations && res.stationarity < 1e-4 && res.dynamics < 1e-6 &&
-              res.inequality < 1e-6 && res.complementarity < 1e-4))
-          return fail(out, SqpStatus::kQpFailure, std::string("QP ") + qp::to_string(qs));
-      }
       const double violation = ocp_->dynamics_violation(w, x);
-      out.kkt_residual = kkt_residual();
-      if (out.kkt_residual <= settings_.kkt_tolerance && violation <= settings_.dynamics_tolerance) {
-        finish(out, x, v, map);
-        out.status = SqpStatus::kConverged;
-        return out;
-      }
-      double costate = 0.0;
-      for (const auto& y : solution_.y) costate = std::max(costate, y.template lpNorm<Eigen::Infinity>());
-      penalty = std::max(penalty, costate + settings_.penalty_margin);
-      // Merit φ and its directional derivative along the QP step: Dφ = ∇Jᵀd − ν c(w) (N&W (18.29)),
-      // with ∇Jᵀd from the QP's linear terms (they are the exact gradient of J at w).
-      const double merit0 = ocp_->objective(w, v, map) + penalty * violation;
-      double slope = 0.0;
-      for (int i = 0; i < n; ++i) {
-        const auto& st = problem_->stages[static_cast<std::size_t>(i)];
-        slope += st.q.dot(solution_.x[static_cast<std::size_t>(i)]) + st.r.dot(solution_.u[static_cast<std::size_t>(i)]);
-      }
-      slope += problem_->terminal.q.dot(solution_.x.back());
-      slope += slack_slope();
-      slope -= penalty * violation;
-      double alpha = 1.0;
-      bool accepted = false;
-      while (alpha >= settings_.min_step) {
-        for (int i = 0; i <= n; ++i)  // (37)
-          trial.states[static_cast<std::size_t>(i)] = w.states[static_cast<std::size_t>(i)] + alpha * solution_.x[static_cast<std::size_t>(i)];
-        for (int i = 0; i < n; ++i)
-          trial.inputs[static_cast<std::size_t>(i)] = w.inputs[static_cast<std::size_t>(i)] + alpha * solution_.u[static_cast<std::size_t>(i)];
-        const double merit = ocp_->objective(trial, v, map) + penalty * ocp_->dynamics_violation(trial, x);
-        if (std::isfinite(merit) && merit <= merit0 + settings_.armijo * alpha * std::min(slope, 0.0)) {
-          accepted = true;
-          break;
+      // The QP's Hessian, best first (beyond Appendix A, which has Gauss-Newton only): the exact
+      // Lagrangian's (Newton: superlinear near a solution, but the QP may be non-convex and fail, or
+      // its step may not descend), its projection onto the PSD cone, then Gauss-Newton.
+      std::string why_not;
+      bool stepped = false;
+      for (const Hessian hessian : {Hessian::kExact, Hessian::kProjected, Hessian::kGaussNewton}) {
+        if (hessian != Hessian::kGaussNewton && !have_costates) continue;
+        ocp_->linearize(w, x, v, map, problem_.get(), hessian == Hessian::kGaussNewton ? nullptr : &costates_,
+                        hessian == Hessian::kExact ? Ocp<Model>::Curvature::kExact : Ocp<Model>::Curvature::kProjected);
+        // Warm start at δ = 0: the iterate is the best guess of the solution (measured here: 14-17
+        // interior-point iterations instead of 22-80 from the solver's cold start).
+        const qp::Status qs = qp_->solve(*problem_, zero_states_, zero_inputs_, &solution_);
+        out.qp_iterations += solution_.iterations;
+        if (!usable(qs)) {
+          why_not = std::string("QP ") + qp::to_string(qs);
+          continue;
         }
-        alpha *= 0.5;
+        out.kkt_residual = kkt_residual();
+        if (settings_.trace) out.trace.push_back(traced(w, violation, map, hessian));
+        if (out.kkt_residual <= settings_.kkt_tolerance && violation <= settings_.dynamics_tolerance) {
+          finish(out, x, v, map);
+          out.status = SqpStatus::kConverged;
+          return out;
+        }
+        double costate = 0.0;
+        for (const auto& y : solution_.y) costate = std::max(costate, y.template lpNorm<Eigen::Infinity>());
+        const double nu = std::max(penalty, costate + settings_.penalty_margin);
+        // Merit φ and its directional derivative along the QP step: Dφ = ∇Jᵀd − ν c(w) (N&W (18.29)),
+        // with ∇Jᵀd from the QP's linear terms (they are the exact gradient of J at w).
+        const double merit0 = ocp_->objective(w, v, map) + nu * violation;
+        double slope = 0.0;
+        for (int i = 0; i < n; ++i) {
+          const auto& st = problem_->stages[static_cast<std::size_t>(i)];
+          slope += st.q.dot(solution_.x[static_cast<std::size_t>(i)]) + st.r.dot(solution_.u[static_cast<std::size_t>(i)]);
+        }
+        slope += problem_->terminal.q.dot(solution_.x.back());
+        slope += slack_slope();
+        slope -= nu * violation;
+        if (hessian == Hessian::kExact && !(slope < 0.0)) {  // a non-convex QP's step that does not descend
+          why_not = "the exact Hessian's step does not descend";
+          continue;
+        }
+        double alpha = 1.0;
+        bool accepted = false;
+        while (alpha >= settings_.min_step) {
+          for (int i = 0; i <= n; ++i)  // (37)
+            trial.states[static_cast<std::size_t>(i)] = w.states[static_cast<std::size_t>(i)] + alpha * solution_.x[static_cast<std::size_t>(i)];
+          for (int i = 0; i < n; ++i)
+            trial.inputs[static_cast<std::size_t>(i)] = w.inputs[static_cast<std::size_t>(i)] + alpha * solution_.u[static_cast<std::size_t>(i)];
+          const double merit = ocp_->objective(trial, v, map) + nu * ocp_->dynamics_violation(trial, x);
+          if (std::isfinite(merit) && merit <= merit0 + settings_.armijo * alpha * std::min(slope, 0.0)) {
+            accepted = true;
+            break;
+          }
+          alpha *= 0.5;
+        }
+        if (settings_.trace) {
+          out.trace.back().merit = merit0;
+          out.trace.back().slope = slope;
+          out.trace.back().penalty = nu;
+          out.trace.back().step = accepted ? alpha : 0.0;
+        }
+        if (!accepted) {
+          why_not = "no sufficient decrease of the merit function";
+          continue;
+        }
+        penalty = nu;
+        std::swap(w.states, trial.states);
+        std::swap(w.inputs, trial.inputs);
+        if (settings_.exact_hessian) {  // the QP's costates of f(ξ_i, μ_i) − ξ_{i+1}: the multipliers at the new iterate
+          costates_.resize(static_cast<std::size_t>(n));
+          for (int i = 0; i < n; ++i) costates_[static_cast<std::size_t>(i)] = solution_.y[static_cast<std::size_t>(i) + 1];
+          have_costates = true;
+        }
+        stepped = true;
+        break;
       }
-      if (!accepted) return fail(out, SqpStatus::kLineSearchFailure, "no sufficient decrease of the merit function");
-      std::swap(w.states, trial.states);
-      std::swap(w.inputs, trial.inputs);
+      if (!stepped)
+        return fail(out, why_not.rfind("QP ", 0) == 0 ? SqpStatus::kQpFailure : SqpStatus::kLineSearchFailure, why_not);
     }
     ocp_->linearize(w, x, v, map, problem_.get());  // the residual at the last iterate, with the last multipliers
     out.kkt_residual = kkt_residual();
@@ -154,6 +207,35 @@ class SqpSolver {
   }
 
  private:
+  enum class Hessian { kExact, kProjected, kGaussNewton };
+
+  // A QP stopped at its iteration limit still gives a usable direction if it is nearly solved.
+  // (An infeasible QP can look stationary at its limit: its rows and gap must be small too.)
+  bool usable(qp::Status qs) const {
+    if (qs == qp::Status::kSolved) return true;
+    const auto& res = solution_.residuals;
+    return qs == qp::Status::kMaxIterations && res.stationarity < 1e-4 && res.dynamics < 1e-6 && res.inequality < 1e-6 &&
+           res.complementarity < 1e-4;
+  }
+
+  // An iteration's figures at iterate w, after its QP (SqpSettings::trace); the line search adds its own.
+  SqpIteration traced(const Trajectory<Model>& w, double violation, const geometry::ObstacleMap& map, Hessian hessian) const {
+    SqpIteration it;
+    it.hessian = hessian == Hessian::kExact ? "exact" : hessian == Hessian::kProjected ? "projected" : "gauss-newton";
+    it.kkt_residual = kkt_residual();
+    it.dynamics_violation = violation;
+    it.constraint_violation = ocp_->constraint_violation(w, map);
+    it.qp_iterations = solution_.iterations;
+    constexpr double kActive = 1e-8;
+    for (const auto& s : solution_.s) it.active_soft_rows += static_cast<int>((s.array() > kActive).count());
+    for (std::size_t i = 0; i < solution_.u.size(); ++i) {
+      const auto& st = problem_->stages[i];
+      it.active_bounds += static_cast<int>(((solution_.u[i] - st.lb).array() < kActive).count() +
+                                           ((st.ub - solution_.u[i]).array() < kActive).count());
+    }
+    return it;
+  }
+
   // Slack part of ∇Jᵀd: Rs ‖max(g, 0)‖² has gradient 2 Rs max(g, 0) ∇g; ∇g δξ are the QP's rows.
   double slack_slope() const {
     const int n = ocp_->horizon();
@@ -216,6 +298,7 @@ class SqpSolver {
   qp::Solution<NX, NU> solution_;
   std::vector<qp::Vec<NX>> zero_states_;
   std::vector<qp::Vec<NU>> zero_inputs_;
+  std::vector<State> costates_;
 };
 
 }  // namespace fg::control::nmpc
