@@ -98,15 +98,6 @@ struct Tally {
   std::string median_ratio() const { return ratios.empty() ? "–" : bench::fixed(bench::median(ratios), 2); }
 };
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 std::string world_group(const ArrivalWorld& w) {
   return std::string(world_kind_name(w.kind)) + (w.sensing_radius > 0.0 ? ", sensed " + bench::fixed(w.sensing_radius, 1) + " m" : ", known");
 }
@@ -138,13 +129,13 @@ int bench_arrival(int argc, char** argv, int first) {
   const int seed = args.get_int("seed");
   if (seed < 0) throw cli::UsageError("fgctl bench arrival: --seed must be >= 0");
   std::vector<WorldKind> kinds;
-  for (const auto& name : split(args.get("kinds"))) {
+  for (const auto& name : bench::split_list(args.get("kinds"))) {
     WorldKind kind;
     if (!parse_world_kind(name, &kind)) throw cli::UsageError("fgctl bench arrival: unknown world kind '" + name + "'");
     kinds.push_back(kind);
   }
   std::vector<double> sensing;
-  for (const auto& text : split(args.get("sensing"))) {
+  for (const auto& text : bench::split_list(args.get("sensing"))) {
     char* end = nullptr;
     const double radius = std::strtod(text.c_str(), &end);
     if (end == text.c_str() || *end != '\0' || !(radius >= 0.0) || radius > 100.0)
@@ -152,14 +143,14 @@ int bench_arrival(int argc, char** argv, int first) {
     sensing.push_back(radius);
   }
   std::vector<Law> laws;
-  for (const auto& controller : split(args.get("controllers"))) {
+  for (const auto& controller : bench::split_list(args.get("controllers"))) {
     if (controller == "erg-psc") laws.push_back({controller, 0});
     else if (controller == "fg-nmpc")
       for (int n : bench::parse_horizons(args.get("horizons"), "horizons")) laws.push_back({controller, n});
     else throw cli::UsageError("fgctl bench arrival: --controllers: '" + controller + "' (known: erg-psc, fg-nmpc)");
   }
   std::vector<FieldMode> modes;
-  for (const auto& name : split(args.get("nf-modes"))) {
+  for (const auto& name : bench::split_list(args.get("nf-modes"))) {
     const auto it = std::find_if(kFieldModes.begin(), kFieldModes.end(), [&](const FieldMode& m) { return m.name == name; });
     if (it == kFieldModes.end()) throw cli::UsageError("fgctl bench arrival: --nf-modes: unknown mode '" + name + "'");
     modes.push_back(*it);

@@ -46,14 +46,6 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 // The Fig. 3 requests the Gauss-Newton SQP did not finish within its limit (`count` per horizon), each
 // with the optimum of a long solve (the exact Hessian, 500 iterations, KKT 1e-11): test data.
 int record_hard_requests(config::LoadedScenario scenario, const std::vector<int>& horizons, int count,
@@ -129,7 +121,7 @@ int bench_convergence(int argc, char** argv, int first) {
   if (!args.parse(argc, argv, first)) return cli::kOk;
   const std::vector<int> horizons = bench::parse_horizons(args.get("horizons"), "horizons");
   std::vector<bool> exact;
-  for (const auto& h : split(args.get("hessians"))) {
+  for (const auto& h : bench::split_list(args.get("hessians"))) {
     if (h != "exact" && h != "gauss-newton")
       throw cli::UsageError("fgctl bench convergence: --hessians: '" + h + "' (known: exact, gauss-newton)");
     exact.push_back(h == "exact");

@@ -308,6 +308,14 @@ void update_results_page(const std::string& path, const std::string& name, const
   write_text_file(path, page);
 }
 
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 std::string command_line(int argc, char** argv) {
   std::string line = "fgctl";
   for (int i = 1; i < argc; ++i) line += std::string(" ") + argv[i];

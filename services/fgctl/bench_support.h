@@ -50,6 +50,8 @@ double peak_rss_mb();
 // core the run got, which says how much other work on the machine inflated its wall-clock times.
 double process_cpu_seconds();
 
+// "a,b,,c" -> {a, b, c}: a list option's items, the empty ones left out.
+std::vector<std::string> split_list(const std::string& text);
 // "5,10,15" -> {5, 10, 15}: positive integers, no duplicates; throws cli::UsageError naming `option`.
 std::vector<int> parse_horizons(const std::string& text, const std::string& option);
 // "1/15,1/2,1,50" -> {1/15, 1/2, 1, 50}: positive numbers or fractions; throws cli::UsageError.

@@ -17,6 +17,12 @@
 namespace fg::fgctl {
 namespace {
 
+// Steps of Algorithm 1 that fell back because the OCP was not solved (line 23's "line 20 solved").
+long solver_failed_steps(const record::RunSummary& summary) {
+  const auto it = summary.decisions().find("fallback_solver_failed");
+  return it == summary.decisions().end() ? 0 : static_cast<long>(it->second);
+}
+
 using bench::fixed;
 using bench::median;
 
@@ -165,6 +171,7 @@ std::vector<Field> csv_fields(const Column& c, double j_ref, double j_ref_target
       {"sqp_iterations_mean", number(s.solver_iterations().mean(), 2)},
       {"sqp_iterations_max", number(s.solver_iterations().max(), 0)},
       {"fallback_steps", std::to_string(bench::fallback_steps(s))},
+      {"fallback_solver_failed", std::to_string(solver_failed_steps(s))},
       {"violations", std::to_string(c.violations)},
       {"min_clearance_m", number(s.safety().min_clearance_m(), 4)},
       {"j_cum_cl", number(s.cost().j_cum_cl(), 1)},
@@ -348,6 +355,7 @@ int bench_table1(int argc, char** argv, int first) {
                                            fixed(c.summary.solver_iterations().max(), 0);
   });
   row("fallback steps", [](const Column& c) { return std::to_string(bench::fallback_steps(c.summary)); });
+  row("of them: the OCP not solved (fallback_solver_failed)", [](const Column& c) { return std::to_string(solver_failed_steps(c.summary)); });
   row("**violations** (substeps)", [](const Column& c) { return std::to_string(c.violations); });
   row("min clearance [m]", [](const Column& c) { return fixed(c.summary.safety().min_clearance_m(), 3); });
   row("J (31), against v(k)", [](const Column& c) { return fixed(c.summary.cost().j_cum_cl(), 0); });
