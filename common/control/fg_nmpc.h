@@ -204,26 +204,46 @@ class FgNmpc final : public Controller<Model> {
     Clock::time_point started, asked;            // begin() entered; the request made
   };
 
-  // Lines 5-8 (the paper assumes this solve succeeds; if not, the PSC rollout is the safe backup).
+  // Lines 5-8. The paper starts at rest (x(0) = m_x(v(0))), where the PSC rollout is safe and the
+  // first NMPC solution is applied unchecked. Beyond the paper: a governor (re)started in flight
+  // starts from any x(0), so the first solution must pass line 23 like any other; else the PSC
+  // rollout from x(0) is the backup, proven safe when Δ(x(0), v(0)) >= 0 (ERG+PSC's line 23, N = 0).
   Input finish_initial(const Pending& p, const Reply& reply, StepRecord& record) {
     const Reference v = to_reference(p.v);
     record.decision = Decision::kInit;
-    Input u;
-    if (reply.solved) {
-      u = reply.solution.inputs.front();             // line 5
-      trajectory_ = poss(reply.solution, *law_, v);  // lines 6-7
-      record.source = CommandSource::kNmpc;
-      record.reason = "v(0) = m_x^-1(x(0))";
-    } else {
-      trajectory_ = psc_rollout(*law_, p.x, v, horizon_);
-      u = fallback_input(p.x);
-      trajectory_ = poss(trajectory_, *law_, v);
-      record.source = CommandSource::kFallback;
-      record.reason = "initial NMPC solve failed: " + reply.reason;
-    }
     kappa_ = schedule_.initial;  // line 8
     failures_ = reply.solved ? 0 : 1;
+    std::string why = "initial NMPC solve failed: " + reply.reason;
+    if (reply.solved) {
+      Trajectory<Model> candidate;
+      double between_nodes = 0.0;
+      if (passes_line_23(reply.solution, v, record, &candidate, &between_nodes)) {
+        trajectory_ = std::move(candidate);  // lines 6-7
+        record.source = CommandSource::kNmpc;
+        record.reason = "v(0) = m_x^-1(x(0))";
+        return reply.solution.inputs.front();  // line 5
+      }
+      why = "initial candidate fails line 23: " + rejection(reply.solution, record, between_nodes);
+    }
+    record.dsm = dsm_.evaluate(p.x, v);  // Δ(x(0), v(0)): whether the PSC rollout is safe
+    trajectory_ = psc_rollout(*law_, p.x, v, horizon_);
+    const Input u = fallback_input(p.x);
+    trajectory_ = poss(trajectory_, *law_, v);
+    record.source = CommandSource::kFallback;
+    record.reason = record.dsm.value >= 0.0
+                        ? why
+                        : why + "; x(0) not proven safe: PSC DSM " + std::to_string(record.dsm.value) + " < 0";
     return u;
+  }
+
+  // Why a solved candidate failed passes_line_23, first failing check first.
+  std::string rejection(const Trajectory<Model>& solution, const StepRecord& record, double between_nodes) const {
+    if (record.dsm_candidate.value < 0.0) return "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0";
+    if (between_nodes < kBetweenNodesTolerance)
+      return "candidate xi between its nodes: margin " + std::to_string(between_nodes) + " to a state bound < " +
+             std::to_string(kBetweenNodesTolerance);
+    if (!clear_of_obstacles(solution)) return "candidate xi within the obstacle margin at a node";
+    return "candidate xi leaves the known region";
   }
 
   // Lines 21-35.
@@ -242,13 +262,7 @@ class FgNmpc final : public Controller<Model> {
         return reply.solution.inputs.front();    // line 26
       }
       record.decision = Decision::kDynamicCheckFailed;
-      record.reason = record.dsm_candidate.value < 0.0
-                          ? "candidate DSM " + std::to_string(record.dsm_candidate.value) + " < 0"
-                      : between_nodes < kBetweenNodesTolerance
-                          ? "candidate xi between its nodes: margin " + std::to_string(between_nodes) +
-                                " to a state bound < " + std::to_string(kBetweenNodesTolerance)
-                      : !clear_of_obstacles(reply.solution) ? "candidate xi within the obstacle margin at a node"
-                                                            : "candidate xi leaves the known region";
+      record.reason = rejection(reply.solution, record, between_nodes);
     } else {
       record.decision = Decision::kSolverFailed;
       record.reason = reply.reason;
@@ -280,6 +294,7 @@ class FgNmpc final : public Controller<Model> {
   Input finish_degraded(const Pending& p, const Reply& reply, StepRecord& record) {
     const Reference v = to_reference(p.v);
     const ReferenceGuess& guess = p.guess;
+    std::string why = reply.reason;
     if (reply.solved) {
       Trajectory<Model> candidate;
       double between_nodes = 0.0;
@@ -293,10 +308,8 @@ class FgNmpc final : public Controller<Model> {
         record.reason = "NMPC back after degraded mode";
         return reply.solution.inputs.front();
       }
+      why = rejection(reply.solution, record, between_nodes);
     }
-    const std::string why = !reply.solved ? reply.reason
-                            : record.dsm_candidate.value < 0.0 ? "candidate DSM < 0"
-                                                               : "candidate xi too near a state bound between its nodes";
     if (!guess.admissible) {  // lines 36-40
       kappa_ = guess.kappa;
       record.decision = Decision::kStaticInadmissible;

@@ -9,7 +9,7 @@ fg_dds_test(forged_states_test LABEL integration TIMEOUT 300 SOURCES forged_stat
 target_compile_definitions(forged_states_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                       FG_DDS_PROBE="$<TARGET_FILE:dds_probe>")
 add_dependencies(forged_states_test fgctl dds_probe)
-fg_dds_test(supervision_test LABEL integration TIMEOUT 300 SOURCES supervision_test.cc LIBS fg_proto)
+fg_dds_test(supervision_test LABEL integration TIMEOUT 300 SOURCES supervision_test.cc LIBS fg_topic_record fg_proto)
 target_compile_definitions(supervision_test PRIVATE FG_FGCTL="$<TARGET_FILE:fgctl>" FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(supervision_test fgctl)
 fg_dds_test(two_runs_test LABEL integration TIMEOUT 300 SOURCES two_runs_test.cc LIBS fg_proto)

@@ -4,6 +4,7 @@
 // exit 0, no violation, every target reached, the death and the restart in summary.json; the frozen
 // nmpc's steps fall back and the NMPC flies again after it. Inside this test's private network
 // namespace; domains 172..178.
+#include "common/record/topic_record.h"
 #include "idl/run_summary.pb.h"
 #include "tests/support/fgctl_process.h"
 
@@ -56,6 +57,26 @@ void expect_safe_and_complete(const fg::record::RunSummary& s) {
   for (const auto& t : s.targets()) EXPECT_TRUE(t.reached_at_s().has_number_value()) << "[" << t.r(0) << ", " << t.r(1) << "]";
 }
 
+// Line 23 in the path of every NMPC command of the record, the first after a governor's restart
+// included: its POSS candidate was evaluated and its DSM is >= 0. Returns the number of k = 0 steps
+// (Algorithm 1 started), one more per governor restart.
+int expect_every_nmpc_command_passed_line_23(const std::string& dir) {
+  fg::record::RecordReader reader(dir + "/record.fgrec");
+  fg::record::Sample sample;
+  int starts = 0, nmpc_commands = 0;
+  while (reader.next(&sample)) {
+    if (!sample.has_governor_status()) continue;
+    const auto& g = sample.governor_status();
+    if (g.decision() == fg::record::DECISION_INIT) ++starts;
+    if (g.source() != fg::record::SOURCE_NMPC) continue;
+    ++nmpc_commands;
+    EXPECT_TRUE(g.candidate_evaluated()) << "seq " << g.seq();
+    EXPECT_GE(g.dsm_candidate().value(), 0.0) << "seq " << g.seq();
+  }
+  EXPECT_GT(nmpc_commands, 0);
+  return starts;
+}
+
 class KilledFromOutside : public ::testing::TestWithParam<Case> {};
 
 TEST_P(KilledFromOutside, IsStartedAgainAndTheFlightCompletes) {
@@ -81,6 +102,10 @@ TEST_P(KilledFromOutside, IsStartedAgainAndTheFlightCompletes) {
   EXPECT_EQ(e.exit(), "killed by signal 9 (SIGKILL)");
   ASSERT_TRUE(e.restarted_at_s().has_number_value());
   EXPECT_GE(e.restarted_at_s().number_value(), e.at_s());
+  const int starts = expect_every_nmpc_command_passed_line_23(dir.string());
+  if (c.service == "governor") {
+    EXPECT_EQ(starts, 2) << "the restarted governor starts Algorithm 1 again";
+  }
   std::filesystem::remove_all(dir);
   std::filesystem::remove(log);
 }
