@@ -5,7 +5,9 @@
 #include <google/protobuf/text_format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
@@ -184,11 +186,28 @@ std::vector<double> weights(const google::protobuf::RepeatedField<double>& value
   return w;
 }
 
+// The file's stem with every character is_safe_name does not allow replaced by '_'.
+std::string safe_stem(const std::string& source_name) {
+  std::string stem = std::filesystem::path(source_name).stem().string();
+  for (char& c : stem)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '.' && c != '-') c = '_';
+  while (!stem.empty() && stem.front() == '.') stem.erase(stem.begin());
+  if (stem.size() > kMaxNameLength) stem.resize(kMaxNameLength);
+  return stem.empty() ? "scenario" : stem;
+}
+
 }  // namespace
+
+bool is_safe_name(const std::string& name) {
+  if (name.empty() || name.size() > kMaxNameLength || name.front() == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  });
+}
 
 geometry::ObstacleMap LoadedScenario::make_map() const {
   geometry::ObstacleMap map(vehicle.collision_radius);
-  for (const auto& spec : obstacles) map.add(spec);
+  map.add_all(obstacles);
   return map;
 }
 
@@ -213,7 +232,14 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   auto at = [&](const Message& m, const char* name, const FieldPath& base = {}) {
     return base + PathStep{field_of(m, name), -1};
   };
-  out.name = s.has_name() ? s.name() : source_name;
+  if (s.has_name()) {
+    check.require(is_safe_name(s.name()), at(s, "name"),
+                  "'" + s.name() + "' cannot name an output folder: use 1.." + std::to_string(kMaxNameLength) +
+                      " of A-Z a-z 0-9 _ . - , not starting with '.'");
+    out.name = s.name();
+  } else {
+    out.name = safe_stem(source_name);
+  }
 
   // Vehicle.
   const Vehicle& v = s.vehicle();
@@ -247,14 +273,18 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   check.require(w.sensing_radius() >= 0.0, at(w, "sensing_radius", world_path), "must be >= 0 (0 = unlimited)");
   out.sensing_radius = w.sensing_radius();
   const FieldDescriptor* obstacles_field = field_of(w, "obstacles");
+  check.require(w.obstacles_size() <= kMaxObstacles, at(w, "obstacles", world_path),
+                std::to_string(w.obstacles_size()) + " obstacles, over the cap of " + std::to_string(kMaxObstacles));
+  for (int i = 0; i < w.obstacles_size(); ++i) {
+    out.obstacles.push_back(obstacle_spec(w.obstacles(i), check, world_path + PathStep{obstacles_field, i}));
+    out.obstacle_names.push_back(w.obstacles(i).has_name() ? w.obstacles(i).name() : "obstacle " + std::to_string(i));
+  }
   geometry::ObstacleMap map(out.vehicle.collision_radius);
+  map.add_all(out.obstacles);
   const Eigen::Vector3d start(out.initial_state(0), out.initial_state(1), 0.0);
   for (int i = 0; i < w.obstacles_size(); ++i) {
     const FieldPath path = world_path + PathStep{obstacles_field, i};
-    out.obstacles.push_back(obstacle_spec(w.obstacles(i), check, path));
-    out.obstacle_names.push_back(w.obstacles(i).has_name() ? w.obstacles(i).name() : "obstacle " + std::to_string(i));
-    const int index = map.add(out.obstacles.back());
-    const double clearance = map.distance(index, start).distance;
+    const double clearance = map.distance(i, start).distance;
     if (clearance <= 0.0) {
       std::ostringstream msg;
       msg << "overlaps the vehicle at its initial position [" << start(0) << ", " << start(1)
@@ -278,6 +308,7 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   at_least(t.sqp_max_iterations(), 1, "sqp_max_iterations");
   at_least(t.qp_max_iterations(), 1, "qp_max_iterations");
   at_least(t.horizon(), 1, "horizon");
+  check.require(t.horizon() <= kMaxHorizon, at(t, "horizon", tp), "must be <= " + std::to_string(kMaxHorizon));
   at_least(t.governor_prediction_steps(), 2, "governor_prediction_steps");
   positive(t.input_margin_scale(), "input_margin_scale");
   positive(t.state_margin_scale(), "state_margin_scale");
@@ -357,6 +388,12 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
 }
 
 LoadedScenario load_scenario_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw ScenarioError(path + ": is a directory, not a scenario file");
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (!error && size > kMaxScenarioBytes) {
+    throw ScenarioError(path + ": " + std::to_string(size) + " bytes, over the cap of " + std::to_string(kMaxScenarioBytes));
+  }
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open scenario file");
   std::ostringstream text;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -31,9 +32,19 @@ struct NmpcTuning {
   bool exact_hessian = true;  // Tuning.sqp_exact_hessian
 };
 
+// Caps on what a scenario may ask, checked before any work: the bounds of the DDS types
+// (common/dds/messages.h, the same numbers) and a file size far above any world of that many obstacles.
+inline constexpr int kMaxObstacles = 4096;
+inline constexpr int kMaxHorizon = 200;
+inline constexpr std::size_t kMaxScenarioBytes = 16u << 20;
+inline constexpr std::size_t kMaxNameLength = 64;
+
+// Whether `name` may name an output folder: 1..kMaxNameLength of [A-Za-z0-9_.-], not starting with '.'.
+bool is_safe_name(const std::string& name);
+
 // A scenario with every default applied and every number checked.
 struct LoadedScenario {
-  std::string name;
+  std::string name;  // is_safe_name; the file's stem when the scenario names none
   std::string path;
   Scenario proto;  // as written, defaults resolvable through the proto2 accessors
   model::PlanarQuadrotorParameters vehicle;

@@ -2,6 +2,7 @@
 #include "common/dds/participant.h"
 
 #include "common/dds/backend_factory.h"
+#include "common/dds/config_file.h"
 
 #include <string>
 
@@ -16,6 +17,7 @@ std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config
     throw DdsError("DDS domain id " + std::to_string(config.domain_id) + " out of range 0.." +
                    std::to_string(kMaxDomainId));
   }
+  if (!config.config_file.empty()) check_config_file(config.config_file, config.vendor);
   switch (config.vendor) {
     case Vendor::kCycloneDds: return detail::make_cyclonedds_participant(config);
     case Vendor::kFastDds: return detail::make_fastdds_participant(config);

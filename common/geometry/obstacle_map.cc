@@ -441,11 +441,10 @@ void ObstacleMap::Impl::add(const ObstacleSpec& spec) {
   if (spec.kind != ShapeKind::kConvexPolytope) bound.box_center = c;
   obstacles.push_back(std::move(obstacle));
   bounds.push_back(bound);
-  rebuild_grid();
 }
 
 // Cell size max(mean obstacle size, half the mean spacing of obstacles): a few cells per obstacle,
-// a few obstacles per ring of cells (tuned on instruction counts). Rebuilt on every add (O(n)).
+// a few obstacles per ring of cells (tuned on instruction counts). Rebuilt after every change (O(n)).
 void ObstacleMap::Impl::rebuild_grid() {
   grid = Grid{};
   if (bounds.empty()) return;
@@ -672,8 +671,24 @@ ObstacleMap& ObstacleMap::operator=(ObstacleMap&&) noexcept = default;
 int ObstacleMap::add(const ObstacleSpec& spec) {
   validate(spec);
   impl_->add(spec);
+  impl_->rebuild_grid();
   ++impl_->version;
   return size() - 1;
+}
+
+void ObstacleMap::add_all(const std::vector<ObstacleSpec>& specs) {
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    try {
+      validate(specs[i]);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("obstacle " + std::to_string(i) + ": " + e.what());
+    }
+  }
+  impl_->obstacles.reserve(impl_->obstacles.size() + specs.size());
+  impl_->bounds.reserve(impl_->bounds.size() + specs.size());
+  for (const auto& spec : specs) impl_->add(spec);
+  impl_->rebuild_grid();
+  ++impl_->version;
 }
 
 void ObstacleMap::clear() {

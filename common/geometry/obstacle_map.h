@@ -84,6 +84,10 @@ class ObstacleMap {
 
   // Each change bumps version().
   int add(const ObstacleSpec& spec);  // validates; returns the index
+  // Adds every spec, or none when one is invalid (std::invalid_argument naming its index); one
+  // version bump and one broadphase rebuild for all, so building an n-obstacle map is O(n log n), not
+  // the O(n²) of n add() calls.
+  void add_all(const std::vector<ObstacleSpec>& specs);
   void clear();
 
   std::uint64_t version() const;

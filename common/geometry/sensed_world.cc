@@ -22,8 +22,10 @@ bool SensedWorld::sense(const Eigen::Vector3d& position) {
 
 ObstacleMap SensedWorld::known_map() const {
   ObstacleMap map(truth_->vehicle_radius());
+  std::vector<ObstacleSpec> known;
   for (int i = 0; i < truth_->size(); ++i)
-    if (known_[static_cast<std::size_t>(i)]) map.add(truth_->spec(i));
+    if (known_[static_cast<std::size_t>(i)]) known.push_back(truth_->spec(i));
+  map.add_all(known);
   return map;
 }
 

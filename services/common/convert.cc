@@ -1,6 +1,10 @@
 #include "services/common/convert.h"
 
 namespace fg::services {
+
+static_assert(config::kMaxObstacles == dds::bounds::kMaxObstacles && config::kMaxHorizon == dds::bounds::kMaxHorizon,
+              "a scenario's caps are the bounds of the DDS types");
+
 namespace {
 
 template <int N>
@@ -113,13 +117,20 @@ dds::ObstacleMap to_message(const geometry::ObstacleMap& map, const std::vector<
 geometry::ObstacleMap map_from(const dds::ObstacleMap& message) {
   if (!(message.vehicle_radius >= 0.0)) throw ConversionError("obstacle map: vehicle_radius must be >= 0");
   geometry::ObstacleMap map(message.vehicle_radius);
+  std::vector<geometry::ObstacleSpec> specs;
+  specs.reserve(message.obstacles.size());
   for (std::size_t i = 0; i < message.obstacles.size(); ++i) {
     try {
-      map.add(spec_from(message.obstacles[i]));
+      specs.push_back(spec_from(message.obstacles[i]));
     } catch (const std::invalid_argument& e) {
       throw ConversionError("obstacle map v" + std::to_string(message.version) + ": obstacle " +
                             std::to_string(i) + " (id " + std::to_string(message.obstacles[i].id) + "): " + e.what());
     }
+  }
+  try {
+    map.add_all(specs);  // validates each
+  } catch (const std::invalid_argument& e) {
+    throw ConversionError("obstacle map v" + std::to_string(message.version) + ": " + e.what());
   }
   return map;
 }

@@ -1,5 +1,7 @@
 #include "services/common/runtime.h"
 
+#include "common/dds/config_file.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -203,6 +205,9 @@ int run_service(const std::string& service, int argc, char** argv, int (*body)(i
     std::cerr << (what.rfind(service + ": ", 0) == 0 ? what : service + ": " + what) << '\n';
     return cli::kUsage;
   } catch (const config::ScenarioError& e) {
+    std::cerr << service << ": " << e.what() << '\n';
+    return cli::kBadInput;
+  } catch (const dds::ConfigFileError& e) {
     std::cerr << service << ": " << e.what() << '\n';
     return cli::kBadInput;
   } catch (const dds::DdsError& e) {

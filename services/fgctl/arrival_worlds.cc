@@ -221,7 +221,9 @@ ArrivalWorld generate_arrival_world(WorldKind kind, std::uint64_t seed, double s
       ++placed_singles;
     }
     geometry::ObstacleMap map(radius);
-    for (const auto& s : placed) map.add(s.spec);
+    std::vector<geometry::ObstacleSpec> specs;
+    for (const auto& s : placed) specs.push_back(s.spec);
+    map.add_all(specs);
     const geometry::FreeSpaceGrid grid(map, Eigen::Vector2d::Constant(-kGridBorder), Eigen::Vector2d::Constant(kField + kGridBorder),
                                        kGridCell, delta);
     auto clear_point = [&](double clearance) {

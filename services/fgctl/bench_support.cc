@@ -145,7 +145,9 @@ std::vector<int> parse_horizons(const std::string& text, const std::string& opti
     } catch (const std::exception&) {
       n = 0;
     }
-    if (n < 1) throw cli::UsageError("fgctl bench: --" + option + " needs horizons >= 1, got '" + item + "'");
+    if (n < 1 || n > config::kMaxHorizon)
+      throw cli::UsageError("fgctl bench: --" + option + " needs horizons in 1.." + std::to_string(config::kMaxHorizon) +
+                            ", got '" + item + "'");
     if (std::find(horizons.begin(), horizons.end(), n) != horizons.end())
       throw cli::UsageError("fgctl bench: --" + option + " lists N = " + item + " twice");
     horizons.push_back(n);

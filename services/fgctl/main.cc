@@ -1,5 +1,6 @@
 // fgctl: the command line of fgnmpc.
 #include "common/cli/args.h"
+#include "common/dds/config_file.h"
 #include "services/fgctl/bench_command.h"
 #include "services/fgctl/node_command.h"
 #include "services/fgctl/run_command.h"
@@ -44,6 +45,9 @@ int main(int argc, char** argv) {
   } catch (const fg::cli::UsageError& e) {
     std::cerr << e.what() << '\n';
     return fg::cli::kUsage;
+  } catch (const fg::dds::ConfigFileError& e) {
+    std::cerr << "fgctl " << command << ": " << e.what() << '\n';
+    return fg::cli::kBadInput;
   } catch (const std::exception& e) {
     std::cerr << "fgctl " << command << ": " << e.what() << '\n';
     return fg::cli::kFailure;

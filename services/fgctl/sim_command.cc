@@ -54,7 +54,8 @@ int sim_command(int argc, char** argv, int first) {
     return cli::kBadInput;
   }
   const int horizon = !uses_nmpc(controller_name) ? 0 : args.has("horizon") ? args.get_int("horizon") : scenario.nmpc.horizon;
-  if (uses_nmpc(controller_name) && horizon < 1) throw cli::UsageError("fgctl sim: --horizon must be >= 1");
+  if (uses_nmpc(controller_name) && (horizon < 1 || horizon > config::kMaxHorizon))
+    throw cli::UsageError("fgctl sim: --horizon must be in 1.." + std::to_string(config::kMaxHorizon));
   const std::string out_dir = args.has("out") ? args.get("out") : default_out_dir(scenario.name, controller_name);
   std::filesystem::create_directories(out_dir);
 

@@ -2,6 +2,7 @@
 // refuses is a DdsError naming the file and the vendor's complaint; neither the built-in default nor
 // the deploy/dds loopback file joins a multicast group. Also: a reader bound to one vehicle rejects
 // and counts samples of another.
+#include "common/dds/config_file.h"
 #include "tests/integration/dds/dds_test_support.h"
 #include "tests/unit/dds/samples.h"
 
@@ -112,10 +113,14 @@ TEST_P(DdsConfig, RefusedFileIsNamedWithTheComplaint) {
   const Vendor vendor = GetParam();
   const std::string text = vendor == Vendor::kCycloneDds
                                ? "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\"><General>"
-                                 "<NoSuchSetting>1</NoSuchSetting></General></Domain></CycloneDDS>"
+                                 "<AllowMulticast>false</AllowMulticast><NoSuchSetting>1</NoSuchSetting></General>"
+                                 "<Discovery><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
+                                 "</Domain></CycloneDDS>"
                                : "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
                                  "<participant profile_name=\"p\" is_default_profile=\"true\"><rtps>"
-                                 "<NoSuchSetting>1</NoSuchSetting></rtps></participant></profiles>";
+                                 "<useBuiltinTransports>false</useBuiltinTransports><builtin><initialPeersList>"
+                                 "<locator><udpv4><address>127.0.0.1</address></udpv4></locator></initialPeersList>"
+                                 "</builtin><NoSuchSetting>1</NoSuchSetting></rtps></participant></profiles></dds>";
   ParticipantConfig config;
   config.vendor = vendor;
   config.domain_id = domains::kConfigErrors + 4 + static_cast<int>(vendor);
@@ -126,6 +131,7 @@ TEST_P(DdsConfig, RefusedFileIsNamedWithTheComplaint) {
   } catch (const DdsError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(config.config_file), std::string::npos) << what;
+    EXPECT_EQ(dynamic_cast<const ConfigFileError*>(&e), nullptr) << "the vendor, not check_config_file, refuses: " << what;
     if (vendor == Vendor::kCycloneDds) {
       EXPECT_NE(what.find("NoSuchSetting"), std::string::npos) << what;
     }

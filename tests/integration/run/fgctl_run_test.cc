@@ -212,6 +212,39 @@ TEST(FgctlRun, SensingRadiusRevealsObstaclesOnTheWay) {
   std::filesystem::remove_all(dir);
 }
 
+// Fail closed: a --dds-config that is a directory, empty or not XML stops every command at start-up
+// with exit 3 (a bad input file) and the file named, before any participant exists; so does a
+// scenario whose name would leave the output folder.
+TEST(FgctlRun, UnusableConfigFilesAndUnsafeNamesAreStartUpErrors) {
+  const std::string dir = temp_dir("bad_config");
+  std::filesystem::create_directories(dir);
+  const std::string empty = dir + "/empty.xml", not_xml = dir + "/not.xml";
+  std::ofstream(empty).close();
+  std::ofstream(not_xml) << "<CycloneDDS>";
+  const struct {
+    std::string file, reason;
+  } cases[] = {{dir, "is a directory"}, {empty, "is empty"}, {not_xml, "is not well-formed XML"}};
+  for (const auto& c : cases) {
+    for (const std::string& command : {"run --quiet --no-figures --domain 147 --scenario " + scenario("paper_fig3") +
+                                           " --out " + dir + "/run",
+                                       std::string("topic list --domain 147")}) {
+      const auto r = run_fgctl(command + " --dds-config " + c.file);
+      EXPECT_EQ(r.exit_code, 3) << command << " --dds-config " << c.file << "\n" << r.output;
+      EXPECT_NE(r.output.find("'" + c.file + "' " + c.reason), std::string::npos) << r.output;
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/run/summary.json"));
+  const std::string escaping = dir + "/escaping.textproto";
+  std::ifstream in(scenario("paper_fig3"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("name: \"paper_fig3\""), std::string("name: \"paper_fig3\"").size(), "name: \"../../escape\"");
+  std::ofstream(escaping) << text;
+  const auto r = run_fgctl("run --quiet --no-figures --domain 147 --scenario " + escaping);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("name: '../../escape' cannot name an output folder"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
+}
+
 // Real time: the plant steps on the wall clock; the run completes and reports its command latency.
 TEST(FgctlRun, RealTimeModeCompletesAndReportsLatency) {
   const std::string dir = temp_dir("realtime");

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <fstream>
 #include <string>
 
 namespace fg::config {
@@ -106,6 +108,57 @@ TEST(Scenario, MissingFileIsAClearError) {
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/scenario.textproto: cannot open"), std::string::npos);
+  }
+}
+
+// Caps and names, refused before any work: a name that could leave out/, a world or a horizon
+// beyond what the DDS types carry, a file far beyond any world's size. Each within a second.
+TEST(Scenario, CapsAndNamesAreCheckedBeforeAnyWork) {
+  for (const char* bad : {"../escape", "a/b", ".hidden", "", "name with space"}) {
+    const std::string e = error_of(replace(kMinimal, "name: \"t\"", std::string("name: \"") + bad + "\""));
+    EXPECT_NE(e.find("name: '" + std::string(bad) + "' cannot name an output folder"), std::string::npos) << e;
+  }
+  EXPECT_EQ(parse_scenario(replace(kMinimal, "name: \"t\"\n", ""), "../dir/My World!.textproto").name, "My_World_");
+
+  std::string obstacles;
+  for (int i = 0; i < 100000; ++i) obstacles += "obstacles { circle { center: [" + std::to_string(10 + i) + ", 0] radius: 0.1 } }\n";
+  const auto started = std::chrono::steady_clock::now();
+  std::string e = error_of(replace(kMinimal, "world {\n", "world {\n" + obstacles));
+  EXPECT_NE(e.find("world.obstacles: 100001 obstacles, over the cap of 4096"), std::string::npos) << e.substr(0, 300);
+  e = error_of(replace(kMinimal, "name: \"t\"", "name: \"t\"\ntuning { horizon: 100000 }"));
+  EXPECT_NE(e.find("tuning.horizon: must be <= 200"), std::string::npos) << e;
+  RecordProperty("refusals_ms", std::to_string(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
+
+  const std::string big = ::testing::TempDir() + "scenario_test_big.textproto";
+  std::ofstream(big) << std::string(kMaxScenarioBytes + 1, ' ');
+  try {
+    load_scenario_file(big);
+    FAIL() << "no error for a file over the cap";
+  } catch (const ScenarioError& error) {
+    EXPECT_NE(std::string(error.what()).find("over the cap"), std::string::npos) << error.what();
+  }
+}
+
+// A map of 4,096 obstacles (the cap) is built once, not once per obstacle: the same distances as
+// one built by add() after add(), and one version step.
+TEST(Scenario, AMapAtTheCapIsBuiltInOnePass) {
+  std::string obstacles;
+  for (int i = 0; i < kMaxObstacles; ++i)
+    obstacles += "obstacles { circle { center: [" + std::to_string(5 + (i % 64)) + ", " + std::to_string(-32 + i / 64) +
+                 "] radius: 0.2 } }\n";
+  const LoadedScenario s = parse_scenario(replace(kMinimal, "world {\n  obstacles { circle { center: [3, 0] radius: 0.5 } }\n",
+                                                  "world {\n" + obstacles),
+                                          "cap.textproto");
+  ASSERT_EQ(s.obstacles.size(), static_cast<std::size_t>(kMaxObstacles));
+  const geometry::ObstacleMap batch = s.make_map();
+  geometry::ObstacleMap one_by_one(batch.vehicle_radius());
+  for (int i = 0; i < 300; ++i) one_by_one.add(s.obstacles[static_cast<std::size_t>(i)]);
+  geometry::ObstacleMap first_300(batch.vehicle_radius());
+  first_300.add_all({s.obstacles.begin(), s.obstacles.begin() + 300});
+  EXPECT_EQ(batch.version(), geometry::ObstacleMap(batch.vehicle_radius()).version() + 1);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(20.5, 3.3, 0), Eigen::Vector3d(60, -40, 0)}) {
+    EXPECT_EQ(first_300.min_distance(p), one_by_one.min_distance(p));
+    EXPECT_GT(batch.min_distance(p), -1.0);
   }
 }
 
