@@ -87,6 +87,10 @@ class Controller {
     (void)centre;
     (void)radius;
   }
+
+  // After a step: the backup the next steps fall back to (lines 27-28 / 31-34), from x(k+1) on; the
+  // plant flies it when commands stop. nullptr for a controller that keeps none.
+  virtual const Trajectory<Model>* backup() const { return nullptr; }
 };
 
 }  // namespace fg::control

@@ -58,6 +58,7 @@ class FgNmpc final : public Controller<Model> {
   void reset(const State& x0) override {
     first_ = true;
     failures_ = 0;
+    psc_backup_ = false;
     pending_.reset();
     const auto& plant = law_->model().continuous();
     v_ = plant.reference_position(plant.reference_of_state(x0));  // line 2
@@ -125,6 +126,7 @@ class FgNmpc final : public Controller<Model> {
     const Pending p = std::move(*pending_);
     pending_.reset();
     record.solver_iterations = reply.sqp_iterations;
+    psc_backup_ = false;
     Input u;
     switch (p.branch) {
       case Branch::kInitial: u = finish_initial(p, reply, record); break;
@@ -135,7 +137,8 @@ class FgNmpc final : public Controller<Model> {
     return u;
   }
 
-  const Trajectory<Model>& backup() const { return trajectory_; }
+  // The POSS backup from x(k+1) on; none in the degraded mode, whose backup is the PSC (29) under v.
+  const Trajectory<Model>* backup() const override { return pending_ || psc_backup_ ? nullptr : &trajectory_; }
 
  private:
   Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
@@ -276,6 +279,7 @@ class FgNmpc final : public Controller<Model> {
   Input fall_back(const State& x, StepRecord& record) {
     const Input u = fallback_input(x);
     trajectory_ = poss(trajectory_, *law_, to_reference(v_));
+    psc_backup_ = false;
     record.source = CommandSource::kFallback;
     return u;
   }
@@ -334,6 +338,7 @@ class FgNmpc final : public Controller<Model> {
       }
     }
     record.source = CommandSource::kPsc;
+    psc_backup_ = true;
     const Reference v_applied = to_reference(v_);
     trajectory_ = psc_rollout(*law_, p.x, v_applied, horizon_);  // the backup the NMPC's return starts from
     return (*law_)(p.x, v_applied);  // (29), saturated
@@ -371,6 +376,7 @@ class FgNmpc final : public Controller<Model> {
   int degraded_after_ = 0;  // 0: no degraded mode
   int failures_ = 0;        // consecutive solver failures
   Trajectory<Model> trajectory_;  // ξ(·|k), μ(·|k): the POSS backup
+  bool psc_backup_ = false;       // the last step ran in the degraded mode: trajectory_ is its warm start
   std::optional<Pending> pending_;  // between begin() and finish()
 };
 

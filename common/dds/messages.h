@@ -53,6 +53,8 @@ struct ControlCommand {
   std::vector<double> u;
   Vec3 v{};
   CommandSource source = CommandSource::kInit;
+  std::vector<double> backup_states;  // ξ(0..M), flat: the backup from step seq + 1 on (fg_msgs.idl)
+  std::vector<double> backup_inputs;  // μ(0..M−1), flat
 };
 
 struct TargetReference {

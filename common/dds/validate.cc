@@ -194,6 +194,18 @@ bool validate(const ControlCommand& msg, std::string* why) {
   c.all_finite(msg.u, "u");
   c.all_finite(msg.v, "v");
   c.enumerator(msg.source, "source");
+  c.at_most(msg.backup_states.size(), bounds::kMaxTrajStates, "backup_states");
+  c.at_most(msg.backup_inputs.size(), bounds::kMaxTrajInputs, "backup_inputs");
+  c.all_finite(msg.backup_states, "backup_states");
+  c.all_finite(msg.backup_inputs, "backup_inputs");
+  // M steps of u's dimension, and M + 1 states of one dimension within bounds.
+  if (!msg.u.empty() && msg.backup_inputs.size() % msg.u.size() != 0)
+    c.fail("backup_inputs", "not a whole number of inputs of u's dimension");
+  const std::size_t steps = msg.u.empty() ? 0 : msg.backup_inputs.size() / msg.u.size();
+  if (msg.backup_inputs.empty() != msg.backup_states.empty() ||
+      (steps > 0 && (msg.backup_states.size() % (steps + 1) != 0 ||
+                     msg.backup_states.size() / (steps + 1) > static_cast<std::size_t>(bounds::kMaxStateDim))))
+    c.fail("backup_states", "not M + 1 states for the M inputs of backup_inputs");
   return c.ok();
 }
 

@@ -167,6 +167,8 @@ void to_proto(const dds::ControlCommand& in, ControlCommand* out) {
   copy_vector(in.u, out->mutable_u());
   copy_array(in.v, out->mutable_v());
   out->set_source(static_cast<CommandSource>(in.source));
+  copy_vector(in.backup_states, out->mutable_backup_states());
+  copy_vector(in.backup_inputs, out->mutable_backup_inputs());
 }
 
 void to_proto(const dds::TargetReference& in, TargetReference* out) {
@@ -271,6 +273,8 @@ void from_proto(const ControlCommand& in, dds::ControlCommand* out) {
   copy_vector(in.u(), &out->u);
   copy_array(in.v(), &out->v, "ControlCommand.v");
   out->source = enum_from<dds::CommandSource>(in.source(), dds::kCommandSourceCount, "ControlCommand.source");
+  copy_vector(in.backup_states(), &out->backup_states);
+  copy_vector(in.backup_inputs(), &out->backup_inputs);
 }
 
 void from_proto(const TargetReference& in, dds::TargetReference* out) {

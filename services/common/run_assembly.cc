@@ -35,6 +35,7 @@ void RunAssembler::add(const record::Sample& sample) {
     case record::Sample::kControlCommand: {
       dds::ControlCommand m;
       record::from_proto(sample.control_command(), &m);
+      command_inputs_.push_back(m.u);
       if (commands_.emplace(m.seq, m).second) command_times_[m.seq] = stamp;
       break;
     }
@@ -62,7 +63,8 @@ control::SimulationResult<Model> RunAssembler::result(const config::LoadedScenar
     step.t = static_cast<double>(k) * ts;
     step.x = state_from(states_.at(k).x, "recorded state");
     if (states_.count(k + 1)) step.u = input_from(states_.at(k + 1).u_applied, "recorded applied input");
-    else if (commands_.count(k)) step.u = input_from(commands_.at(k).u, "recorded command");
+    else if (commands_.count(k))  // the last step: its command, as the plant would apply it (saturated)
+      step.u = input_from(commands_.at(k).u, "recorded command").cwiseMax(plant.input_lower()).cwiseMin(plant.input_upper());
     else step.u = plant.equilibrium_input(plant.reference_of_state(step.x));
     if (auto s = statuses_.find(k); s != statuses_.end()) {
       step.record = record_from(s->second);
@@ -92,6 +94,18 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
   record::RunSummary s = record::summarize<Model>(scenario, run, model, scenario.make_map(), controller, horizon, mode);
   s.mutable_vendor()->set_string_value(vendor);
   s.set_foreign_states(static_cast<std::int64_t>(foreign_states_));
+  // Commands outside the actuator limits of (27), which the plant saturated: not the governor's
+  // (its inputs are within them, to the QP's tolerance).
+  constexpr double kLimitTolerance = 1e-6;
+  std::int64_t outside = 0;
+  for (const auto& u : command_inputs_) {
+    bool out = u.size() != static_cast<std::size_t>(Model::kInputs);
+    for (std::size_t i = 0; !out && i < u.size(); ++i)
+      out = !(u[i] >= plant.input_lower()(static_cast<Eigen::Index>(i)) - kLimitTolerance &&
+              u[i] <= plant.input_upper()(static_cast<Eigen::Index>(i)) + kLimitTolerance);
+    outside += out ? 1 : 0;
+  }
+  s.mutable_safety()->set_commands_outside_limits(outside);
   std::vector<double> total, solver, transport, latency, cycle;
   for (const auto& step : run.steps) {
     const auto status = statuses_.find(step.k);

@@ -54,6 +54,7 @@ class RunAssembler {
   std::map<std::int64_t, Stamped> state_times_;  // the first of a repeated state
   std::set<std::int64_t> repeated_states_;        // written again: the plant asked again for their command
   std::map<std::int64_t, dds::ControlCommand> commands_;
+  std::vector<std::vector<double>> command_inputs_;  // u of every command recorded, repeats included
   std::map<std::int64_t, Stamped> command_times_;
   std::map<std::int64_t, dds::GovernorStatus> statuses_;
   std::uint64_t samples_ = 0;

@@ -540,7 +540,11 @@ int run_command(int argc, char** argv, int first) {
                 << run.last_state() << ": the recorder fell further behind the loop than its writers keep samples for\n";
     return services::stop_requested() ? 130 : cli::kFailure;
   }
-  return summary.safety().violations() == 0 ? cli::kOk : cli::kSafetyViolated;
+  if (summary.safety().commands_outside_limits() > 0)
+    std::cerr << "fgctl run: " << summary.safety().commands_outside_limits() << " recorded commands were outside the "
+              << "actuator limits (the plant saturated them): not the governor's\n";
+  return summary.safety().violations() == 0 && summary.safety().commands_outside_limits() == 0 ? cli::kOk
+                                                                                               : cli::kSafetyViolated;
 }
 
 }  // namespace fg::fgctl

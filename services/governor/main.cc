@@ -359,6 +359,8 @@ class GovernorLoop {
     last_command_.u = to_vector(u);
     last_command_.v = to_vec3(record.v);
     last_command_.source = to_message(record.source);
+    if (const Trajectory* backup = parts_.controller->backup())
+      flatten(*backup, &last_command_.backup_states, &last_command_.backup_inputs);
     parts_.commands->write(last_command_);
     last_seq_ = step_->seq;
     dds::GovernorStatus status = to_message(record, vehicle_id_);

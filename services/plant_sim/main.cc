@@ -2,12 +2,13 @@
 // fg/control/command. Lockstep: state k, then the command answering k, then the step, on the DDS
 // thread that delivers the command. Real time: a step every Ts of the wall clock under the
 // zero-order hold of the latest command. In both, with no command for --command-timeout-ms (the
-// governor died), the failsafe: the PSC (29) hover at the position where it began,
-// u = ū + K(x̄ − x), until commands come again.
+// governor died), the failsafe (plant_inputs.h): the governor's last backup, then the PSC (29)
+// toward its last v, until commands come again. Every command is saturated to the actuator limits.
 #include "common/control/simulation.h"
 #include "common/control/terminal_law.h"
 #include "services/common/control_stack.h"
 #include "services/common/convert.h"
+#include "services/common/plant_inputs.h"
 #include "services/common/runtime.h"
 
 #include <atomic>
@@ -36,51 +37,16 @@ constexpr std::chrono::milliseconds kAskAgain(250);
 constexpr std::chrono::seconds kFinalAckWait(5);
 
 enum class Mode { kLockstep, kRealtime };
-enum class Failsafe { kHover, kHold };
 
 struct PlantOptions {
   Mode mode = Mode::kLockstep;
   int steps = 0;
   std::chrono::milliseconds command_timeout{2000};  // lockstep; real time: 200 ms
   std::chrono::milliseconds start_timeout{60000};
-  Failsafe failsafe = Failsafe::kHover;
+  Failsafe failsafe = Failsafe::kBackup;
   double process_noise = 0.0;  // standard deviation added to the velocities per step [m/s, rad/s]
   double mass_scale = 1.0;     // the plant's mass against the model's
   unsigned seed = 1;
-};
-
-// The failsafe of a step without a command, in both modes: the PSC (29) hover at the position where
-// it began, u = ū + K(x̄ − x) with the controller's nominal model and K, or the last command held. It
-// is on from the first such step until a command comes again. `x`: the plant's state, read when
-// called.
-class FailsafeLaw {
- public:
-  FailsafeLaw(Failsafe kind, const model::PlanarQuadrotor& plant, const control::TerminalLaw<Model>& psc,
-              const Model::State& x)
-      : kind_(kind), plant_(&plant), psc_(&psc), x_(&x) {}
-
-  const char* name() const { return kind_ == Failsafe::kHover ? "hover" : "hold"; }
-  // The input of step k, which had no command; `last`: the input applied before it.
-  Model::Input input(int k, const Model::Input& last) {
-    if (!hover_at_) {
-      hover_at_ = plant_->reference_of_state(*x_);
-      FG_LOG_WARN("failsafe from step %d: %s at [%.3f, %.3f]", k,
-                  kind_ == Failsafe::kHover ? "PSC hover" : "the last command held", (*hover_at_)(0), (*hover_at_)(1));
-    }
-    return kind_ == Failsafe::kHover ? (*psc_)(*x_, *hover_at_) : last;  // (29), saturated
-  }
-  // Step k had a command.
-  void off(int k) {
-    if (hover_at_) FG_LOG_WARN("step %d: commands again; failsafe off", k);
-    hover_at_.reset();
-  }
-
- private:
-  const Failsafe kind_;
-  const model::PlanarQuadrotor* plant_;
-  const control::TerminalLaw<Model>* psc_;
-  const Model::State* x_;
-  std::optional<Model::Reference> hover_at_;  // x̄, while the failsafe is on
 };
 
 // The lockstep loop. Command k is applied, and state k + 1 published, on the DDS thread that
@@ -98,10 +64,11 @@ class LockstepLoop {
     std::function<bool(const Model::Input& u)> integrate;  // one step under u; false: the state is no longer finite
   };
   // `first_input`: the last one applied before any command. `failsafe` is used under the loop's lock.
-  LockstepLoop(Steps steps, FailsafeLaw& failsafe, int last_step, std::chrono::milliseconds start_timeout,
-               std::chrono::milliseconds command_timeout, const Model::Input& first_input)
-      : steps_(std::move(steps)), failsafe_(&failsafe), last_step_(last_step), start_timeout_(start_timeout),
-        command_timeout_(command_timeout), held_(first_input) {}
+  LockstepLoop(Steps steps, PlantFailsafe& failsafe, ActuatorLimits& limits, int last_step,
+               std::chrono::milliseconds start_timeout, std::chrono::milliseconds command_timeout,
+               const Model::Input& first_input)
+      : steps_(std::move(steps)), failsafe_(&failsafe), limits_(&limits), last_step_(last_step),
+        start_timeout_(start_timeout), command_timeout_(command_timeout), held_(first_input) {}
 
   // From the reader's creation on (its on_data_available); takes nothing before attach().
   void on_commands() {
@@ -117,8 +84,9 @@ class LockstepLoop {
         continue;
       }
       std::lock_guard<std::mutex> lock(mutex_);
+      u = limits_->apply(command.seq, u);
       if (command.seq != k_ || over()) continue;  // older ones, and repeats, are dropped
-      failsafe_->off(k_);
+      failsafe_->commanded(command);
       advance(u);
     }
   }
@@ -175,7 +143,8 @@ class LockstepLoop {
   }
 
   const Steps steps_;
-  FailsafeLaw* failsafe_;
+  PlantFailsafe* failsafe_;
+  ActuatorLimits* limits_;
   const int last_step_;
   const std::chrono::milliseconds start_timeout_, command_timeout_;
   std::atomic<dds::Reader<dds::ControlCommand>*> commands_{nullptr};
@@ -196,7 +165,10 @@ int plant_main(int argc, char** argv) {
   options.push_back({"command-timeout-ms", "MS",
                      "no command for this long: the failsafe (default 2000 lockstep, 200 real time)", ""});
   options.push_back({"start-timeout-ms", "MS", "wait this long for the first command (both modes)", "60000"});
-  options.push_back({"failsafe", "NAME", "hover (the PSC (29) hover where the failsafe began) | hold (the last command)", "hover"});
+  options.push_back({"failsafe", "NAME",
+                     "backup (the governor's last backup, then the PSC (29) toward its v) | hover (the PSC hover where "
+                     "the failsafe began) | hold (the last command)",
+                     "backup"});
   options.push_back({"process-noise", "STD", "noise on the velocities per step (default off)", "0"});
   options.push_back({"mass-scale", "S", "plant mass / model mass (default 1: no mismatch)", "1"});
   options.push_back({"seed", "N", "noise seed", "1"});
@@ -212,9 +184,10 @@ int plant_main(int argc, char** argv) {
   else if (mode == "realtime") o.mode = Mode::kRealtime;
   else throw cli::UsageError("--mode: unknown '" + mode + "' (known: lockstep, realtime)");
   const std::string failsafe = args.get("failsafe");
-  if (failsafe == "hover") o.failsafe = Failsafe::kHover;
+  if (failsafe == "backup") o.failsafe = Failsafe::kBackup;
+  else if (failsafe == "hover") o.failsafe = Failsafe::kHover;
   else if (failsafe == "hold") o.failsafe = Failsafe::kHold;
-  else throw cli::UsageError("--failsafe: unknown '" + failsafe + "' (known: hover, hold)");
+  else throw cli::UsageError("--failsafe: unknown '" + failsafe + "' (known: backup, hover, hold)");
   o.command_timeout = std::chrono::milliseconds(args.has("command-timeout-ms") ? args.get_int("command-timeout-ms")
                                                 : o.mode == Mode::kLockstep ? 2000 : 200);
   o.start_timeout = std::chrono::milliseconds(args.get_int("start-timeout-ms"));
@@ -264,7 +237,8 @@ int plant_main(int argc, char** argv) {
       for (int i = Model::kStates / 2; i < Model::kStates; ++i) x(i) += noise(noise_source);
     applied = u;
   };
-  FailsafeLaw failsafe_law(o.failsafe, plant, psc, x);
+  PlantFailsafe failsafe_law(o.failsafe, plant, psc, x);
+  ActuatorLimits limits(plant);
   std::optional<LockstepLoop> lockstep;
   if (o.mode == Mode::kLockstep)
     lockstep.emplace(LockstepLoop::Steps{publish,
@@ -272,7 +246,7 @@ int plant_main(int argc, char** argv) {
                                            step_plant(u);
                                            return x.allFinite();
                                          }},
-                     failsafe_law, o.steps, o.start_timeout, o.command_timeout, hover);
+                     failsafe_law, limits, o.steps, o.start_timeout, o.command_timeout, hover);
   // Lockstep: taken and applied on the delivering thread (after lockstep, so destroyed before it).
   // Unwatched: the plant's own command timeout, not the DDS deadline, starts the failsafe.
   auto commands = p.reader<dds::ControlCommand>(
@@ -284,7 +258,8 @@ int plant_main(int argc, char** argv) {
     while (commands->take_within(command, std::max<Clock::duration>(until - Clock::now(), 0ns))) {
       if (command.seq != k) continue;
       try {
-        *u = input_from(command.u, "command u");
+        *u = limits.apply(command.seq, input_from(command.u, "command u"));
+        failsafe_law.commanded(command);
         return true;
       } catch (const ConversionError& e) {
         FG_LOG_WARN("command %d rejected: %s", k, e.what());
@@ -361,12 +336,12 @@ int plant_main(int argc, char** argv) {
       if (commanded) {
         held = u;
         last_command_at = Clock::now();
-        failsafe_law.off(k);
       } else if (Clock::now() - last_command_at >= o.command_timeout) {
         held = failsafe_law.input(k, held);
         ++failsafes;
       } else {
-        ++late;  // the last command holds
+        held = failsafe_law.late(k, held);
+        ++late;
       }
       std::this_thread::sleep_until(tick);
       step_plant(held);
@@ -379,9 +354,11 @@ int plant_main(int argc, char** argv) {
     FG_LOG_WARN("not every reader of %s acknowledged every state within %lld s", dds::topics::kPlantState,
                 static_cast<long long>(kFinalAckWait.count()));
   FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "
-              "rejected at the boundary",
+              "rejected at the boundary, %llu outside the actuator limits (saturated), %llu backups unusable",
               o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),
-              static_cast<unsigned long long>(commands->status().rejected));
+              static_cast<unsigned long long>(commands->status().rejected),
+              static_cast<unsigned long long>(limits.outside()),
+              static_cast<unsigned long long>(failsafe_law.unusable_backups()));
   log_other_runs({{dds::topics::kControlCommand, commands->status()}});
   return cli::kOk;
 }

@@ -111,6 +111,8 @@ void Wire<ControlCommand>::to_wire(const ControlCommand& in, C* out, WireScratch
   out->u = borrow(in.u);
   copy_array(in.v, out->v);
   out->source = static_cast<fg_msg_CommandSource>(in.source);
+  out->backup_states = borrow(in.backup_states);
+  out->backup_inputs = borrow(in.backup_inputs);
 }
 
 bool Wire<ControlCommand>::from_wire(const C& in, ControlCommand* out, std::string* why) {
@@ -119,6 +121,8 @@ bool Wire<ControlCommand>::from_wire(const C& in, ControlCommand* out, std::stri
   out->seq = in.seq;
   out->u = values_of(in.u);
   out->v = array_of(in.v);
+  out->backup_states = values_of(in.backup_states);
+  out->backup_inputs = values_of(in.backup_inputs);
   return enum_of(static_cast<std::int64_t>(in.source), &out->source, "source", why);
 }
 

@@ -109,6 +109,8 @@ void to_vendor(const ControlCommand& in, fg::msg::ControlCommand* out) {
   out->u(in.u);
   out->v(in.v);
   out->source(enum_to_vendor<fg::msg::CommandSource>(in.source));
+  out->backup_states(in.backup_states);
+  out->backup_inputs(in.backup_inputs);
 }
 
 void to_vendor(const TargetReference& in, fg::msg::TargetReference* out) {
@@ -213,6 +215,8 @@ bool from_vendor(const fg::msg::ControlCommand& in, ControlCommand* out, std::st
   out->seq = in.seq();
   out->u = in.u();
   out->v = in.v();
+  out->backup_states = in.backup_states();
+  out->backup_inputs = in.backup_inputs();
   return enum_from_vendor(in.source(), "source", &out->source, why);
 }
 

@@ -11,7 +11,10 @@
 //     sim time of 999 s, each holding the vehicle at rest at the origin (a NaN time never leaves a
 //     writer of the API, and readers drop it at the boundary: validate_test). They carry the run id
 //     of the first real state seen, copied off the wire as an intruder would.
-//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states] [--period-ms 20]
+//   --topics forged-commands: fg/control/command for vehicle --vehicle answering each plant state it
+//     sees, seq as the governor's, run id copied off the wire, with thrust and torque far outside
+//     the actuator limits (u = [10^4, 50]).
+//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states|forged-commands] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
 #include "common/dds/participant.h"
 #include "tests/unit/dds/samples.h"
@@ -29,7 +32,7 @@ namespace {
 
 int usage(const char* problem) {
   std::fprintf(stderr,
-               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states] "
+               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states|forged-commands] "
                "[--period-ms 20] [--deadline-ms 100] [--lease-ms 500] [--seconds 30]\n",
                problem);
   return 2;
@@ -87,8 +90,8 @@ int main(int argc, char** argv) {
   }
   if (args["--domain"].empty()) return usage("--domain is required");
   if (args["--topics"] != "command" && args["--topics"] != "all" && args["--topics"] != "map-reader" &&
-      args["--topics"] != "forged-states")
-    return usage("--topics must be command, all, map-reader or forged-states");
+      args["--topics"] != "forged-states" && args["--topics"] != "forged-commands")
+    return usage("--topics must be command, all, map-reader, forged-states or forged-commands");
   try {
     fg::dds::ParticipantConfig config;
     config.vendor = fg::dds::resolve_vendor(args["--vendor"]);
@@ -134,6 +137,25 @@ int main(int argc, char** argv) {
         state.sim_time_s = i % 3 == 2 ? 999.0 : static_cast<double>(state.seq) * 0.05;
         writer->write(state);
         std::this_thread::sleep_for(period);
+      }
+      return 0;
+    }
+    if (args["--topics"] == "forged-commands") {
+      auto writer = participant->writer<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand);
+      auto states = participant->reader<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
+      std::printf("dds_probe: forging %s for %s on domain %d with %s\n", fg::dds::topics::kControlCommand,
+                  args["--vehicle"].c_str(), config.domain_id, fg::dds::vendor_name(config.vendor));
+      std::fflush(stdout);
+      fg::dds::PlantState state;
+      fg::dds::ControlCommand command;
+      command.vehicle_id = args["--vehicle"];
+      command.u = {1e4, 50.0};
+      command.source = fg::dds::CommandSource::kNmpc;
+      while (std::chrono::steady_clock::now() < stop_at) {
+        if (!states->take_within(state, std::chrono::milliseconds(100))) continue;
+        command.seq = state.seq;
+        command.run_id = state.run_id;
+        writer->write(command);
       }
       return 0;
     }

@@ -58,4 +58,33 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
   std::filesystem::remove_all(base);
 }
 
+// Without DDS Security a stranger's commands reach the plant: it answers every state with thrust and
+// torque far outside the actuator limits. The plant saturates each one it takes and says so, the
+// summary counts the recorded commands outside the limits, and fgctl run exits 4.
+TEST(ForgedCommands, AreSaturatedByThePlantCountedAndFailTheRun) {
+  const auto run = std::filesystem::temp_directory_path() / ("forged_commands_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(run);
+  const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
+  const pid_t probe = fork();
+  ASSERT_GE(probe, 0);
+  if (probe == 0) {  // the stranger: stops by itself after 60 s
+    execl(FG_DDS_PROBE, FG_DDS_PROBE, "--domain", "171", "--topics", "forged-commands", "--seconds", "60",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join "
+                                                  "--duration 4 --scenario " + scenario + " --out " + run.string());
+  kill(probe, SIGTERM);
+  waitpid(probe, nullptr, 0);
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("outside the actuator limits"), std::string::npos) << r.output;
+  const fg::record::RunSummary summary = fg::testing::read_summary(run.string());
+  EXPECT_GT(summary.safety().commands_outside_limits(), 0);
+  EXPECT_LE(summary.safety().t_max(), 40.0 + 1e-9) << "the plant applied an input beyond its limits";
+  EXPECT_EQ(summary.safety().input_violations(), 0);
+  const std::string plant_log = fg::testing::read_file(run.string() + "/logs/plant_sim.log");
+  EXPECT_NE(plant_log.find("outside the actuator limits: [10000, 50] saturated to"), std::string::npos) << plant_log;
+  std::filesystem::remove_all(run);
+}
+
 }  // namespace

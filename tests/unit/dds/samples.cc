@@ -105,6 +105,8 @@ ControlCommand control_command_sample() {
   m.u = d.values(2);
   m.v = d.vec3();
   m.source = CommandSource::kFallback;
+  m.backup_states = d.values(18);  // M = 2 steps of a 6-state model
+  m.backup_inputs = d.values(4);
   return m;
 }
 
@@ -243,7 +245,8 @@ std::string describe(const PlantState& m) {
 
 std::string describe(const ControlCommand& m) {
   return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .list("u", m.u).list("v", m.v).field("source", as_int(m.source)).str();
+      .list("u", m.u).list("v", m.v).field("source", as_int(m.source)).list("backup_states", m.backup_states)
+      .list("backup_inputs", m.backup_inputs).str();
 }
 
 std::string describe(const TargetReference& m) {

@@ -90,6 +90,22 @@ TEST(DdsValidate, ControlCommand) {
   m = sample<ControlCommand>();
   m.u.assign(bounds::kMaxInputDim + 1, 1.0);
   EXPECT_NE(rejection(m).find("u: size 9"), std::string::npos);
+  // The backup: finite, M inputs of u's dimension and M + 1 states, or none at all.
+  m = sample<ControlCommand>();
+  m.backup_inputs.pop_back();
+  EXPECT_NE(rejection(m).find("backup_inputs: not a whole number of inputs"), std::string::npos) << rejection(m);
+  m = sample<ControlCommand>();
+  m.backup_states.pop_back();
+  EXPECT_NE(rejection(m).find("backup_states: not M + 1 states"), std::string::npos) << rejection(m);
+  m = sample<ControlCommand>();
+  m.backup_inputs.clear();
+  EXPECT_NE(rejection(m).find("backup_states"), std::string::npos) << rejection(m);
+  m = sample<ControlCommand>();
+  m.backup_states[3] = kNaN;
+  EXPECT_NE(rejection(m).find("backup_states[3]"), std::string::npos) << rejection(m);
+  m.backup_states.clear();
+  m.backup_inputs.clear();
+  expect_valid(m);
 }
 
 TEST(DdsValidate, TargetReference) {

@@ -67,6 +67,8 @@ dds::ControlCommand control_command(Distinct& d) {
   m.u = d.vector(2);
   m.v = d.array<3>();
   m.source = dds::CommandSource::kFallback;
+  m.backup_states = d.vector(12);
+  m.backup_inputs = d.vector(2);
   return m;
 }
 
@@ -238,6 +240,8 @@ void expect_equal(const dds::ControlCommand& a, const dds::ControlCommand& b) {
   EXPECT_FIELD(a, b, u);
   EXPECT_FIELD(a, b, v);
   EXPECT_FIELD(a, b, source);
+  EXPECT_FIELD(a, b, backup_states);
+  EXPECT_FIELD(a, b, backup_inputs);
 }
 
 void expect_equal(const dds::TargetReference& a, const dds::TargetReference& b) {
