@@ -54,6 +54,19 @@ struct QosOptions {
   bool unwatched = false;
 };
 
+// DDS Security with the vendors' builtin plugins (authentication PKI-DH, access control by signed
+// governance and permissions, AES-GCM-GMAC cryptography): one identity's files, PEM and S/MIME
+// signed XML, as `fgctl security` writes them (keystore.h). Empty: no security.
+struct SecurityFiles {
+  std::string identity_ca;           // the CA that signed every identity's certificate
+  std::string identity_certificate;  // this participant's
+  std::string private_key;
+  std::string permissions_ca;        // the CA that signed governance and permissions
+  std::string governance;            // signed governance.xml: what the domain protects
+  std::string permissions;           // signed permissions.xml: what this identity may publish and read
+  bool enabled() const { return !identity_certificate.empty(); }
+};
+
 struct ParticipantConfig {
   int domain_id = 0;  // 0..232
   Vendor vendor = Vendor::kCycloneDds;
@@ -68,6 +81,7 @@ struct ParticipantConfig {
   // fgctl run's claim of its domain: when the run began (Unix ns), sent in USER_DATA, so that two
   // runs that meet while each chooses a domain agree which one stays (the earlier claim). 0: none.
   std::int64_t domain_claim_ns = 0;
+  SecurityFiles security;
 };
 
 // Counters since creation; polled, never reset.

@@ -4,6 +4,7 @@
 #include "services/fgctl/bench_command.h"
 #include "services/fgctl/node_command.h"
 #include "services/fgctl/run_command.h"
+#include "services/fgctl/security_command.h"
 #include "services/fgctl/sim_command.h"
 #include "services/fgctl/topic_command.h"
 
@@ -21,9 +22,11 @@ const char* kUsage =
     "  record    join a running system and record every topic\n"
     "  report    rebuild a run's outputs from its record file\n"
     "  topic     list, echo, measure (hz) and publish (pub) the live topics of a domain\n"
-    "  node      list the running services of a domain\n\n"
+    "  node      list the running services of a domain\n"
+    "  security  make DDS Security keystores and identities\n\n"
     "`fgctl <command> --help` describes each command.\n"
-    "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input file, 4 a constraint was violated\n";
+    "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input file, 4 a constraint was violated,\n"
+    "            5 the DDS domain asked for is taken\n";
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,6 +43,7 @@ int main(int argc, char** argv) {
     if (command == "report") return fg::fgctl::report_command(argc, argv, 2);
     if (command == "topic") return fg::fgctl::topic_command(argc, argv, 2);
     if (command == "node") return fg::fgctl::node_command(argc, argv, 2);
+    if (command == "security") return fg::fgctl::security_command(argc, argv, 2);
     std::cerr << "fgctl: unknown command '" << command << "'\n" << kUsage;
     return fg::cli::kUsage;
   } catch (const fg::cli::UsageError& e) {

@@ -20,4 +20,10 @@ set_target_properties(fg_dds_cyclonedds_types PROPERTIES LINKER_LANGUAGE C)
 
 add_library(fg_dds_cyclonedds STATIC cyclone_participant.cc cyclone_convert.cc cyclone_domain.cc cyclone_discovery.cc cyclone_log.cc)
 target_link_libraries(fg_dds_cyclonedds PUBLIC fg_dds_core PRIVATE fg_dds_cyclonedds_types)
+# DDS Security's builtin plugins: Debian's libddsc0debian puts them in a directory of their own.
+find_path(FG_CYCLONE_SECURITY_DIR libdds_security_auth.so
+          HINTS ${CMAKE_INSTALL_PREFIX}/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian
+                /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+          REQUIRED)
+target_compile_definitions(fg_dds_cyclonedds PRIVATE FG_CYCLONE_SECURITY_DIR="${FG_CYCLONE_SECURITY_DIR}")
 fg_strict(fg_dds_cyclonedds)

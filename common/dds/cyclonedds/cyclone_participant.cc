@@ -323,6 +323,31 @@ auto dispatch(TypeId type, Make make) -> decltype(make(Tag<PlantState>{})) {
   throw DdsError("Cyclone DDS: unknown topic type id " + std::to_string(static_cast<int>(type)));
 }
 
+// The OMG DDS Security properties of the builtin plugins, which Debian installs outside the loader's
+// path (FG_CYCLONE_SECURITY_DIR, found by CMake).
+void set_security(dds_qos_t* qos, const SecurityFiles& files) {
+  const std::string dir = FG_CYCLONE_SECURITY_DIR;
+  const auto file = [](const std::string& path) { return "file:" + path; };
+  const std::pair<const char*, std::string> properties[] = {
+      {"dds.sec.auth.library.path", dir + "/libdds_security_auth.so"},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.auth.identity_ca", file(files.identity_ca)},
+      {"dds.sec.auth.identity_certificate", file(files.identity_certificate)},
+      {"dds.sec.auth.private_key", file(files.private_key)},
+      {"dds.sec.access.library.path", dir + "/libdds_security_ac.so"},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.access.permissions_ca", file(files.permissions_ca)},
+      {"dds.sec.access.governance", file(files.governance)},
+      {"dds.sec.access.permissions", file(files.permissions)},
+      {"dds.sec.crypto.library.path", dir + "/libdds_security_crypto.so"},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+  };
+  for (const auto& [name, value] : properties) dds_qset_prop(qos, name, value.c_str());
+}
+
 class CycloneParticipant final : public Participant {
  public:
   explicit CycloneParticipant(const ParticipantConfig& config)
@@ -331,6 +356,7 @@ class CycloneParticipant final : public Participant {
     dds_qset_entity_name(qos, config.name.c_str());
     const std::string identity = encode_identity(own_identity(config));
     dds_qset_userdata(qos, identity.data(), identity.size());
+    if (config.security.enabled()) set_security(qos, config.security);
     participant_ = dds_create_participant(static_cast<dds_domainid_t>(config.domain_id), qos, nullptr);
     dds_delete_qos(qos);
     checked_entity(participant_, "creating a participant on domain " + std::to_string(config.domain_id));

@@ -106,6 +106,21 @@ fdds::DomainParticipantQos file_qos(const std::string& file) {
 fdds::DomainParticipantQos participant_qos(const ParticipantConfig& config) {
   fdds::DomainParticipantQos qos = config.config_file.empty() ? loopback_qos() : file_qos(config.config_file);
   qos.name(config.name);
+  if (config.security.enabled()) {  // the OMG DDS Security properties of Fast DDS's builtin plugins
+    const auto file = [](const std::string& path) { return "file://" + path; };
+    const std::pair<const char*, std::string> properties[] = {
+        {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+        {"dds.sec.auth.builtin.PKI-DH.identity_ca", file(config.security.identity_ca)},
+        {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file(config.security.identity_certificate)},
+        {"dds.sec.auth.builtin.PKI-DH.private_key", file(config.security.private_key)},
+        {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+        {"dds.sec.access.builtin.Access-Permissions.permissions_ca", file(config.security.permissions_ca)},
+        {"dds.sec.access.builtin.Access-Permissions.governance", file(config.security.governance)},
+        {"dds.sec.access.builtin.Access-Permissions.permissions", file(config.security.permissions)},
+        {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"},
+    };
+    for (const auto& [name, value] : properties) qos.properties().properties().emplace_back(name, value);
+  }
   const std::string identity = encode_identity(own_identity(config));
   qos.user_data().data_vec(std::vector<rtps::octet>(identity.begin(), identity.end()));
   return qos;

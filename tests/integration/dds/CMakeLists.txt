@@ -40,3 +40,7 @@ target_compile_definitions(dds_wire_names_test PRIVATE FG_DDS_PROBE="$<TARGET_FI
 add_dependencies(dds_wire_names_test dds_probe)
 
 fg_dds_test(dds_discovery_test LABEL integration SOURCES discovery_test.cc LIBS fg_dds)
+
+fg_dds_test(dds_security_test LABEL integration TIMEOUT 120 SOURCES security_test.cc LIBS fg_dds)
+target_compile_definitions(dds_security_test PRIVATE FG_DDS_PROBE="$<TARGET_FILE:dds_probe>")
+add_dependencies(dds_security_test dds_probe)

@@ -11,11 +11,16 @@
 //     sim time of 999 s, each holding the vehicle at rest at the origin (a NaN time never leaves a
 //     writer of the API, and readers drop it at the boundary: validate_test). They carry the run id
 //     of the first real state seen, copied off the wire as an intruder would.
+//   --keystore DIR --identity NAME: DDS Security with that identity (keystore.h); else none.
+//   --topics command-reader: reads fg/control/command of vehicle --vehicle for --seconds, then prints
+//     how many it read.
+//   --topics command: writes fg/control/command for vehicle --command-vehicle (default probe).
 //   --topics forged-commands: fg/control/command for vehicle --vehicle answering each plant state it
 //     sees, seq as the governor's, run id copied off the wire, with thrust and torque far outside
 //     the actuator limits (u = [10^4, 50]).
 //   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states|forged-commands] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
+#include "common/dds/keystore.h"
 #include "common/dds/participant.h"
 #include "tests/unit/dds/samples.h"
 
@@ -83,20 +88,22 @@ class EveryTopicWriter {
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args{{"--vendor", ""},      {"--domain", ""},   {"--topics", "command"}, {"--period-ms", "20"},
                                           {"--deadline-ms", "100"}, {"--lease-ms", "500"}, {"--seconds", "30"},
-                                          {"--vehicle", "uav0"}};
+                                          {"--vehicle", "uav0"}, {"--keystore", ""}, {"--identity", ""},
+                                          {"--command-vehicle", "probe"}};
   for (int i = 1; i < argc; i += 2) {
     if (args.count(argv[i]) == 0 || i + 1 >= argc) return usage((std::string("bad argument ") + argv[i]).c_str());
     args[argv[i]] = argv[i + 1];
   }
   if (args["--domain"].empty()) return usage("--domain is required");
   if (args["--topics"] != "command" && args["--topics"] != "all" && args["--topics"] != "map-reader" &&
-      args["--topics"] != "forged-states" && args["--topics"] != "forged-commands")
-    return usage("--topics must be command, all, map-reader, forged-states or forged-commands");
+      args["--topics"] != "forged-states" && args["--topics"] != "forged-commands" && args["--topics"] != "command-reader")
+    return usage("--topics must be command, all, map-reader, forged-states, forged-commands or command-reader");
   try {
     fg::dds::ParticipantConfig config;
     config.vendor = fg::dds::resolve_vendor(args["--vendor"]);
     config.domain_id = std::stoi(args["--domain"]);
     config.name = "dds-probe";
+    if (!args["--identity"].empty()) config.security = fg::dds::identity_files(args["--keystore"], args["--identity"]);
     const auto period = std::chrono::milliseconds(std::stoi(args["--period-ms"]));
     const auto stop_at = std::chrono::steady_clock::now() + std::chrono::seconds(std::stoi(args["--seconds"]));
     fg::dds::QosOptions options;
@@ -140,6 +147,19 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (args["--topics"] == "command-reader") {
+      auto reader = participant->reader<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand,
+                                                                 {}, fg::dds::ReaderOptions(args["--vehicle"]));
+      std::printf("dds_probe: reading %s on domain %d with %s\n", fg::dds::topics::kControlCommand, config.domain_id,
+                  fg::dds::vendor_name(config.vendor));
+      std::fflush(stdout);
+      fg::dds::ControlCommand command;
+      long read = 0;
+      while (std::chrono::steady_clock::now() < stop_at)
+        if (reader->take_within(command, period)) ++read;
+      std::printf("dds_probe: read %ld commands\n", read);
+      return 0;
+    }
     if (args["--topics"] == "forged-commands") {
       auto writer = participant->writer<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand);
       auto states = participant->reader<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
@@ -173,7 +193,7 @@ int main(int argc, char** argv) {
     auto writer = participant->writer<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand,
                                                                fg::dds::QosProfile::kCommand, options);
     fg::dds::ControlCommand command;
-    command.vehicle_id = "probe";
+    command.vehicle_id = args["--command-vehicle"];
     command.u = {1.0, 2.0};
     command.source = fg::dds::CommandSource::kNmpc;
     std::printf("dds_probe: writing on domain %d with %s\n", config.domain_id, fg::dds::vendor_name(config.vendor));

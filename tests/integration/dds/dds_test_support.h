@@ -36,6 +36,7 @@ inline constexpr int kReaderFilter = 110;   // 2 vendors
 inline constexpr int kConfigErrors = 120;   // 2 vendors x 3 cases: 120..125
 inline constexpr int kMulticast = 126;      // 2 vendors x 2 configurations: 126..129
 inline constexpr int kDiscovery = 175;      // 4 pairs: 175..178
+inline constexpr int kSecurity = 130;       // 4 pairs: 130..133
 }  // namespace domains
 
 struct VendorPair {
