@@ -9,7 +9,7 @@ packages=(
   libprotobuf-dev protobuf-compiler
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3-matplotlib python3-protobuf
-  cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen tshark iproute2
+  cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen tshark iproute2 openssl
   docker-compose
 )
 
