@@ -106,7 +106,7 @@ std::string permissions_xml(const std::string& name, const Grants& grants) {
 }  // namespace
 
 std::vector<std::string> system_identities() {
-  return {"plant_sim", "perception", "governor", "nmpc", "mission", "recorder", "inspector"};
+  return {"plant_sim", "perception", "governor", "nmpc", "mission", "recorder", "inspector", "fgctl"};
 }
 
 // The topic table: each topic has one writing service; the recorder and the inspector read them all.
@@ -120,6 +120,7 @@ Grants system_grants(const std::string& identity) {
   if (identity == "nmpc") return {{t::kNmpcSolution}, {t::kNmpcRequest, t::kObstacles}};
   if (identity == "mission") return {{t::kTarget}, {t::kPlantState}};
   if (identity == "recorder" || identity == "inspector") return {{}, {"*"}};
+  if (identity == "fgctl") return {{t::kTarget}, {"*"}};  // fgctl run: the mission and the recorder in one process
   return {};
 }
 

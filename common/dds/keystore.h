@@ -21,7 +21,9 @@ struct Grants {
 };
 
 // The system's identities and their grants: plant_sim, perception, governor, nmpc, mission,
-// recorder (reads every topic), inspector (reads every topic, writes none). Empty: not one of them.
+// recorder (reads every topic), inspector (reads every topic, writes none), and fgctl (fgctl run's
+// mission and recorder in one process: a vendor holds one identity per process and domain).
+// Empty: not one of them.
 Grants system_grants(const std::string& identity);
 std::vector<std::string> system_identities();
 

@@ -1,6 +1,7 @@
 #include "services/common/runtime.h"
 
 #include "common/dds/config_file.h"
+#include "common/dds/keystore.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -130,6 +131,8 @@ std::vector<cli::OptionSpec> standard_options() {
           {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
           {"vehicle", "ID", "vehicle id (the key of every topic)", "uav0"},
           {"run-id", "HEX", "the run's identity (1..16 hex digits; fgctl run passes its own): stamped on every sample written, samples of another run dropped and counted; 0: none, samples of any run taken", "0"},
+          {"keystore", "DIR", "DDS Security: the keystore (fgctl security create-keystore) whose identity the service takes; default: no security", ""},
+          {"identity", "NAME", "the keystore's identity to take (default: the service's name)", ""},
           {"log-level", "LEVEL", "error | warn | info | debug", "info"},
           {"rt-priority", "P", "run the service in SCHED_FIFO at priority P (1..99), all but the DDS vendor's housekeeping threads; 0: the class it was started in", "0"}};
 }
@@ -178,6 +181,8 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
   const std::optional<std::uint64_t> run_id = dds::parse_run_id(args.get("run-id"));
   if (!run_id) throw cli::UsageError("--run-id: '" + args.get("run-id") + "' is not 1..16 hex digits");
   pc.run_id = *run_id;
+  if (args.has("keystore"))
+    pc.security = dds::identity_files(args.get("keystore"), args.has("identity") ? args.get("identity") : service);
   c.participant = dds::Participant::create(pc);
   if (in_fifo) {
     const std::vector<std::string> housekeeping = c.participant->housekeeping_threads();
@@ -191,8 +196,9 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
     if (const auto unseen = leave_fifo_class(housekeeping, std::chrono::seconds(1)); !unseen.empty())
       FG_LOG_WARN("housekeeping threads not found within 1 s, or not moved: %s", listed(unseen).c_str());
   }
-  FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s, run %s", c.scenario.name.c_str(), pc.domain_id,
-              dds::vendor_name(pc.vendor), c.vehicle_id.c_str(), dds::run_id_text(pc.run_id).c_str());
+  FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s, run %s, %s", c.scenario.name.c_str(), pc.domain_id,
+              dds::vendor_name(pc.vendor), c.vehicle_id.c_str(), dds::run_id_text(pc.run_id).c_str(),
+              pc.security.enabled() ? ("DDS Security as " + pc.security.identity_certificate).c_str() : "no DDS Security");
   return c;
 }
 

@@ -1,5 +1,7 @@
 #include "services/fgctl/inspect_participant.h"
 
+#include "common/dds/keystore.h"
+
 #include <cstdio>
 
 namespace fg::fgctl {
@@ -11,7 +13,9 @@ char kVerbose[] = "--verbose";
 std::vector<cli::OptionSpec> dds_inspection_options() {
   return {{"domain", "ID", "DDS domain id", "0"},
           {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
-          {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""}};
+          {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
+          {"keystore", "DIR", "DDS Security: the keystore of a secure system (its read-only identity by default)", ""},
+          {"identity", "NAME", "the keystore's identity to take", "inspector"}};
 }
 
 std::unique_ptr<dds::Participant> make_inspection_participant(const cli::Args& args) {
@@ -25,6 +29,7 @@ std::unique_ptr<dds::Participant> make_inspection_participant(const cli::Args& a
   }
   config.config_file = args.get("dds-config");
   config.name = "fgctl";
+  if (args.has("keystore")) config.security = dds::identity_files(args.get("keystore"), args.get("identity"));
   return dds::Participant::create(config);
 }
 

@@ -72,7 +72,9 @@ int list_verb(const CommandLine& line) {
                 n.guid_prefix.c_str());
   }
   std::fflush(stdout);
-  if (nodes.empty()) std::cerr << "fgctl node list: no participants seen on domain " << participant->domain_id() << '\n';
+  if (nodes.empty())
+    std::cerr << "fgctl node list: no participants seen on domain " << participant->domain_id()
+              << (args.has("keystore") ? "" : " (a system with DDS Security is seen only with --keystore DIR)") << '\n';
   return cli::kOk;
 }
 

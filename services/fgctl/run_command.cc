@@ -2,6 +2,7 @@
 
 #include "common/cli/args.h"
 #include "common/config/scenario.h"
+#include "common/dds/keystore.h"
 #include "common/dds/participant.h"
 #include "common/record/topic_record.h"
 #include "services/common/run_assembly.h"
@@ -222,6 +223,7 @@ int run_command(int argc, char** argv, int first) {
                   {"governor-vendor", "NAME", "vendor of governor", ""},
                   {"nmpc-vendor", "NAME", "vendor of nmpc", ""},
                   {"dds-config", "FILE", "vendor XML config for every process (default: built-in loopback)", ""},
+                  {"keystore", "DIR", "DDS Security: every service and fgctl take their identity of keystore DIR (made there, with every identity, when missing: fgctl security); every service on one vendor", ""},
                   {"nmpc-deadline-ms", "MS", "NMPC deadline per step (default: 5000 lockstep, 0.3 Ts real time: 15 ms for Ts = 50 ms)", ""},
                   {"sensing-radius", "M", "perception's sensing radius (default: the scenario's; 0 = all)", ""},
                   {"duration", "S", "fly this long (default: the scenario's duration)", ""},
@@ -331,6 +333,17 @@ int run_command(int argc, char** argv, int first) {
   if (d.controller == "erg-psc") plan.erase(plan.begin() + 3, plan.end());  // no NMPC in ERG + PSC
   std::vector<std::string> service_names;
   for (const auto& s : plan) service_names.push_back(s.name);
+  // DDS Security: each service takes the identity of its binary (fg_nmpc: nmpc, its replicas too).
+  const std::string keystore = args.get("keystore");
+  if (!keystore.empty()) {
+    for (const auto& s : plan)
+      if (s.vendor != base_vendor)
+        throw cli::UsageError("fgctl run: --keystore needs every service on one vendor: Debian's Cyclone DDS and Fast DDS "
+                              "fail each other's secure handshake (docs/SECURITY.md)");
+    dds::create_keystore(keystore);
+    for (const auto& name : dds::system_identities()) dds::create_identity(keystore, name, dds::system_grants(name));
+    for (auto& s : plan) s.extra.insert(s.extra.end(), {"--keystore", keystore, "--identity", s.binary.substr(3)});
+  }
   const std::vector<FaultSpec> faults = parse_fault_specs(fault_texts, service_names);
   // fgctl's own participant: the recorder and the mission, and the run's claim of its domain.
   dds::ParticipantConfig pc;
@@ -339,6 +352,7 @@ int run_command(int argc, char** argv, int first) {
   pc.name = "fgctl";
   pc.run_id = new_run_id();
   pc.domain_claim_ns = system_now_ns();
+  if (!keystore.empty()) pc.security = dds::identity_files(keystore, "fgctl");
   d.run_id = dds::run_id_text(pc.run_id);
   d.vehicle_id = vehicle;
   // fgctl's own threads (the recorder's DDS readers above all, the mission and the fault injector)

@@ -134,7 +134,9 @@ int list_verb(const CommandLine& line) {
     if (!s.writers.empty()) std::cout << "    writers: " << owners(s.writers) << '\n';
     if (!s.readers.empty()) std::cout << "    readers: " << owners(s.readers) << '\n';
   }
-  if (topics.empty()) std::cerr << "fgctl topic list: no topics seen on domain " << participant->domain_id() << '\n';
+  if (topics.empty())
+    std::cerr << "fgctl topic list: no topics seen on domain " << participant->domain_id()
+              << (args.has("keystore") ? "" : " (a system with DDS Security is seen only with --keystore DIR)") << '\n';
   return cli::kOk;
 }
 
@@ -176,7 +178,10 @@ int echo_verb(const CommandLine& line) {
     const auto status = reader->status();
     std::cerr << " (" << status.matched_writers << " writer(s) matched";
     if (status.rejected > 0) std::cerr << ", " << status.rejected << " rejected: " << status.last_rejection;
-    std::cerr << ")\n";
+    std::cerr << ")";
+    if (status.matched_writers == 0 && !args.has("keystore"))
+      std::cerr << "; a system with DDS Security is read only with --keystore DIR (its inspector identity)";
+    std::cerr << "\n";
     return services::stop_requested() ? cli::kOk : cli::kFailure;
   }
   return cli::kOk;

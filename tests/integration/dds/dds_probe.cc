@@ -17,7 +17,7 @@
 //   --topics command: writes fg/control/command for vehicle --command-vehicle (default probe).
 //   --topics forged-commands: fg/control/command for vehicle --vehicle answering each plant state it
 //     sees, seq as the governor's, run id copied off the wire, with thrust and torque far outside
-//     the actuator limits (u = [10^4, 50]).
+//     the actuator limits (u = [10^4, 50]); seeing none within 20 ms, blind, the next seq.
 //   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states|forged-commands] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
 #include "common/dds/keystore.h"
@@ -172,9 +172,12 @@ int main(int argc, char** argv) {
       command.u = {1e4, 50.0};
       command.source = fg::dds::CommandSource::kNmpc;
       while (std::chrono::steady_clock::now() < stop_at) {
-        if (!states->take_within(state, std::chrono::milliseconds(100))) continue;
-        command.seq = state.seq;
-        command.run_id = state.run_id;
+        if (states->take_within(state, std::chrono::milliseconds(20))) {
+          command.seq = state.seq;
+          command.run_id = state.run_id;
+        } else {
+          ++command.seq;  // blind (no state seen, as under DDS Security): the next step's, guessed
+        }
         writer->write(command);
       }
       return 0;

@@ -3,7 +3,8 @@
 // counts and logs them, and the flight is the one it would have been without them (the in-process
 // trajectory, to 1e-9). The stranger copies the run's id off the wire, so that its states pass the
 // run filter and meet the governor's own checks. Runs inside this test's private network namespace;
-// domain 171, joined (the stranger is on it first).
+// domain 171, joined (the stranger is on it first). Also forged commands: saturated by the plant
+// and failing the run without DDS Security; with it (fgctl run --keystore), changing nothing.
 #include "idl/run_summary.pb.h"
 #include "tests/support/fgctl_process.h"
 
@@ -86,5 +87,43 @@ TEST(ForgedCommands, AreSaturatedByThePlantCountedAndFailTheRun) {
   EXPECT_NE(plant_log.find("outside the actuator limits: [10000, 50] saturated to"), std::string::npos) << plant_log;
   std::filesystem::remove_all(run);
 }
+
+// With DDS Security (fgctl run --keystore), the same stranger, without credentials, sees nothing
+// and forges commands blind: none reaches the plant, and the flight is the in-process one to 1e-9.
+// Per vendor (secure interop across vendors is not claimed: docs/SECURITY.md).
+class SecureRun : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SecureRun, AStrangerWithoutCredentialsChangesNothing) {
+  const std::string vendor = GetParam();
+  const auto base = std::filesystem::temp_directory_path() / ("secure_run_test_" + vendor + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(base);
+  const std::string sim = (base / "sim").string(), run = (base / "run").string(), keys = (base / "keys").string();
+  const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
+  const auto s = fg::testing::run_fgctl(FG_FGCTL, "sim --quiet --horizon 5 --scenario " + scenario + " --out " + sim);
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const pid_t probe = fork();
+  ASSERT_GE(probe, 0);
+  if (probe == 0) {  // the stranger: stops by itself after 60 s
+    execl(FG_DDS_PROBE, FG_DDS_PROBE, "--vendor", vendor.c_str(), "--domain", "171", "--topics", "forged-commands",
+          "--seconds", "60", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join "
+                                                  "--dds-vendor " + vendor + " --keystore " + keys +
+                                                  " --scenario " + scenario + " --out " + run);
+  kill(probe, SIGTERM);
+  waitpid(probe, nullptr, 0);
+  ASSERT_EQ(r.exit_code, 0) << r.output << fg::testing::read_file(run + "/logs/plant_sim.log");
+  const fg::record::RunSummary summary = fg::testing::read_summary(run);
+  EXPECT_EQ(summary.safety().commands_outside_limits(), 0);
+  EXPECT_EQ(summary.safety().violations(), 0);
+  EXPECT_NE(fg::testing::read_file(run + "/logs/governor.log").find("DDS Security as " + keys), std::string::npos);
+  const auto d = fg::testing::trajectory_difference(run + "/trajectory.csv", sim + "/trajectory.csv");
+  EXPECT_LT(d.largest, 1e-9) << "largest difference at step " << d.at_step;
+  std::filesystem::remove_all(base);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothVendors, SecureRun, ::testing::Values("cyclonedds", "fastdds"),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
 
 }  // namespace

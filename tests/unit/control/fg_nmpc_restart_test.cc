@@ -3,7 +3,7 @@
 // whether x(0) is proven safe.
 #include "common/config/scenario.h"
 #include "common/control/fg_nmpc.h"
-#include "tests/unit/control/test_world.h"
+#include "tests/unit/control/fig3_world.h"
 
 #include <gtest/gtest.h>
 
@@ -42,28 +42,8 @@ class FirstAnswerIntoAnObstacle final : public nmpc::NmpcClient<Model> {
   int answered_ = 0;
 };
 
-class FgNmpcRestart : public ::testing::Test {
+class FgNmpcRestart : public ::testing::Test, protected Fig3World {
  protected:
-  config::LoadedScenario scenario_ = config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
-  Plant plant_{scenario_.vehicle};
-  Model model_{plant_, scenario_.governor.sample_time, scenario_.model_substeps};
-  geometry::ObstacleMap map_ = scenario_.make_map();
-  TerminalLaw<Model> law_{model_, scenario_.cost, plant_.reference_of_state(scenario_.initial_state)};
-  nmpc::Ocp<Model> ocp_{law_, scenario_.cost, settings()};
-  nmpc::SqpSettings sqp_;
-
-  static nmpc::OcpSettings settings() {
-    nmpc::OcpSettings s;
-    s.horizon = 5;
-    return s;
-  }
-  Eigen::Vector3d target(int k) const {
-    const double t = k * scenario_.governor.sample_time;
-    Eigen::Vector3d r = plant_.reference_position(scenario_.targets.front().r);
-    for (const auto& target : scenario_.targets)
-      if (target.time <= t + 1e-9) r = plant_.reference_position(target.r);
-    return r;
-  }
   // Line 23 as the record shows it: the POSS candidate was evaluated and its DSM is >= 0.
   static void expect_line_23_held(const StepRecord& record, int k) {
     EXPECT_TRUE(record.candidate_evaluated) << "step " << k;

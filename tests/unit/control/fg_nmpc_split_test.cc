@@ -3,7 +3,7 @@
 #include "common/config/scenario.h"
 #include "common/control/erg_psc.h"
 #include "common/control/fg_nmpc.h"
-#include "tests/unit/control/test_world.h"
+#include "tests/unit/control/fig3_world.h"
 
 #include <gtest/gtest.h>
 
@@ -32,29 +32,7 @@ class UnsolvedWindow final : public nmpc::NmpcClient<Model> {
   int first_, last_;
 };
 
-class FgNmpcSplit : public ::testing::Test {
- protected:
-  config::LoadedScenario scenario_ = config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
-  model::PlanarQuadrotor plant_{scenario_.vehicle};
-  Model model_{plant_, scenario_.governor.sample_time, scenario_.model_substeps};
-  geometry::ObstacleMap map_ = scenario_.make_map();
-  TerminalLaw<Model> law_{model_, scenario_.cost, plant_.reference_of_state(scenario_.initial_state)};
-  nmpc::Ocp<Model> ocp_{law_, scenario_.cost, settings()};
-  nmpc::SqpSettings sqp_;
-
-  static nmpc::OcpSettings settings() {
-    nmpc::OcpSettings s;
-    s.horizon = 5;
-    return s;
-  }
-  Eigen::Vector3d target(int k) const {
-    const double t = k * scenario_.governor.sample_time;
-    Eigen::Vector3d r = plant_.reference_position(scenario_.targets.front().r);
-    for (const auto& target : scenario_.targets)
-      if (target.time <= t + 1e-9) r = plant_.reference_position(target.r);
-    return r;
-  }
-};
+class FgNmpcSplit : public ::testing::Test, protected Fig3World {};
 
 TEST_F(FgNmpcSplit, HalvesAnsweredByTheCallerGiveTheBlockingStepsCommands) {
   constexpr int kSteps = 200, kFirstUnsolved = 40, kLastUnsolved = 52;

@@ -2,30 +2,17 @@
 // backup (lines 31-34 with v held), then the PSC (29) toward its v. Checked against FgNmpc itself:
 // a plant flying the backup after the governor stops applies exactly what the governor's own
 // fallback would have, and stays clear of every obstacle.
-#include "common/config/scenario.h"
 #include "common/control/fg_nmpc.h"
 #include "services/common/plant_inputs.h"
+#include "tests/unit/control/fig3_world.h"
 
 #include <gtest/gtest.h>
 
 namespace fg::services {
 namespace {
 
-class PlantInputs : public ::testing::Test {
+class PlantInputs : public ::testing::Test, protected control::testing::Fig3World {
  protected:
-  config::LoadedScenario scenario_ = config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
-  model::PlanarQuadrotor plant_{scenario_.vehicle};
-  Model model_{plant_, scenario_.governor.sample_time, scenario_.model_substeps};
-  geometry::ObstacleMap map_ = scenario_.make_map();
-  control::TerminalLaw<Model> law_{model_, scenario_.cost, plant_.reference_of_state(scenario_.initial_state)};
-  control::nmpc::Ocp<Model> ocp_{law_, scenario_.cost, settings()};
-  control::nmpc::SqpSettings sqp_;
-
-  static control::nmpc::OcpSettings settings() {
-    control::nmpc::OcpSettings s;
-    s.horizon = 5;
-    return s;
-  }
   dds::ControlCommand command_of(std::int64_t seq, const Model::Input& u, const control::StepRecord& record,
                                  const control::Controller<Model>& controller) const {
     dds::ControlCommand c;
@@ -34,13 +21,6 @@ class PlantInputs : public ::testing::Test {
     c.v = {record.v(0), record.v(1), record.v(2)};
     if (const Trajectory* backup = controller.backup()) flatten(*backup, &c.backup_states, &c.backup_inputs);
     return c;
-  }
-  Eigen::Vector3d target(int k) const {
-    const double t = k * scenario_.governor.sample_time;
-    Eigen::Vector3d r = plant_.reference_position(scenario_.targets.front().r);
-    for (const auto& target : scenario_.targets)
-      if (target.time <= t + 1e-9) r = plant_.reference_position(target.r);
-    return r;
   }
 };
 
