@@ -14,11 +14,35 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
+
+// The stranger: dds_probe ARGS (it stops by itself after 60 s), stopped when it goes out of scope.
+class Stranger {
+ public:
+  explicit Stranger(const std::string& args) {
+    const std::string command = std::string("exec ") + FG_DDS_PROBE + " --domain 171 --seconds 60 " + args;
+    pid_ = fork();
+    if (pid_ == 0) {
+      execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  }
+  ~Stranger() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    waitpid(pid_, nullptr, 0);
+  }
+  Stranger(const Stranger&) = delete;
+  Stranger& operator=(const Stranger&) = delete;
+
+ private:
+  pid_t pid_ = -1;
+};
 
 TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
   const auto base = std::filesystem::temp_directory_path() / ("forged_states_test_" + std::to_string(::getpid()));
@@ -28,17 +52,10 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
   const auto s = fg::testing::run_fgctl(FG_FGCTL, "sim --quiet --horizon 5 --scenario " + scenario + " --out " + sim);
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
-  const pid_t probe = fork();
-  ASSERT_GE(probe, 0);
-  if (probe == 0) {  // the stranger: stops by itself after 60 s
-    execl(FG_DDS_PROBE, FG_DDS_PROBE, "--domain", "171", "--topics", "forged-states", "--period-ms", "5", "--seconds", "60",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  std::optional<Stranger> stranger(std::in_place, "--topics forged-states --period-ms 5");
   const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join --scenario " +
                                                       scenario + " --out " + run);
-  kill(probe, SIGTERM);
-  waitpid(probe, nullptr, 0);
+  stranger.reset();
   ASSERT_EQ(r.exit_code, 0) << r.output << fg::testing::read_file(run + "/logs/governor.log");
 
   const fg::record::RunSummary summary = fg::testing::read_summary(run);
@@ -60,23 +77,17 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
 }
 
 // Without DDS Security a stranger's commands reach the plant: it answers every state with thrust and
-// torque far outside the actuator limits. The plant saturates each one it takes and says so, the
+// torque far outside the actuator limits, for 4 s of real time (the stranger needs a moment to find
+// the run; a lockstep flight can be over by then). The plant saturates each one it takes and says so, the
 // summary counts the recorded commands outside the limits, and fgctl run exits 4.
 TEST(ForgedCommands, AreSaturatedByThePlantCountedAndFailTheRun) {
   const auto run = std::filesystem::temp_directory_path() / ("forged_commands_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(run);
   const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
-  const pid_t probe = fork();
-  ASSERT_GE(probe, 0);
-  if (probe == 0) {  // the stranger: stops by itself after 60 s
-    execl(FG_DDS_PROBE, FG_DDS_PROBE, "--domain", "171", "--topics", "forged-commands", "--seconds", "60",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join "
+  std::optional<Stranger> stranger(std::in_place, "--topics forged-commands");
+  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode realtime --horizon 5 --domain 171 --join "
                                                   "--duration 4 --scenario " + scenario + " --out " + run.string());
-  kill(probe, SIGTERM);
-  waitpid(probe, nullptr, 0);
+  stranger.reset();
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("outside the actuator limits"), std::string::npos) << r.output;
   const fg::record::RunSummary summary = fg::testing::read_summary(run.string());
@@ -101,18 +112,11 @@ TEST_P(SecureRun, AStrangerWithoutCredentialsChangesNothing) {
   const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
   const auto s = fg::testing::run_fgctl(FG_FGCTL, "sim --quiet --horizon 5 --scenario " + scenario + " --out " + sim);
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  const pid_t probe = fork();
-  ASSERT_GE(probe, 0);
-  if (probe == 0) {  // the stranger: stops by itself after 60 s
-    execl(FG_DDS_PROBE, FG_DDS_PROBE, "--vendor", vendor.c_str(), "--domain", "171", "--topics", "forged-commands",
-          "--seconds", "60", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  std::optional<Stranger> stranger(std::in_place, "--vendor " + vendor + " --topics forged-commands");
   const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join "
                                                   "--dds-vendor " + vendor + " --keystore " + keys +
                                                   " --scenario " + scenario + " --out " + run);
-  kill(probe, SIGTERM);
-  waitpid(probe, nullptr, 0);
+  stranger.reset();
   ASSERT_EQ(r.exit_code, 0) << r.output << fg::testing::read_file(run + "/logs/plant_sim.log");
   const fg::record::RunSummary summary = fg::testing::read_summary(run);
   EXPECT_EQ(summary.safety().commands_outside_limits(), 0);
