@@ -2,11 +2,16 @@
 // SQP for the OCP (Appendix A): QPs (32) solved by the structured interior-point solver, the update
 // (37) with a backtracking line search on the exact ℓ1 penalty merit function
 // φ(w) = J(w) + ν (‖ξ_0 − x(k)‖₁ + Σ ‖f(ξ_i, μ_i) − ξ_{i+1}‖₁) ([39, Algorithm 6.7]; Nocedal & Wright
-// Alg. 18.3), ν above the largest costate, Armijo condition, halving α. Beyond Appendix A's
-// Gauss-Newton Hessian, the QPs hold the dynamics' curvature weighted by the last costates
-// (SqpSettings::exact_hessian): with Gauss-Newton the SQP converged only linearly (rate 0.5-0.7,
-// the ignored curvature weighted by costates ~1e4 dominating R), and at N = 40 a fifth of the Fig. 3
-// solves ran out of their 15 iterations; docs/RESULTS.md, "convergence", has the measurements.
+// Alg. 18.3), ν above the largest costate, Armijo condition, halving α. Beyond Appendix A, each
+// for a measured reason (docs/QP-NOTES.md, "convergence"; docs/RESULTS.md has the numbers):
+//  - the QPs hold the dynamics' curvature weighted by the last costates (SqpSettings::exact_hessian):
+//    with Gauss-Newton the SQP converged only linearly (rate 0.5-0.7, the ignored curvature weighted
+//    by costates ~1e4 dominating R), and at N = 40 a fifth of the Fig. 3 solves ran out of iterations;
+//  - a full step the merit rejects gets one second-order correction (N&W Alg. 18.3, (18.23)) before
+//    backtracking: the dynamics' curvature makes the full Newton step raise ‖c‖₁ (Maratos);
+//  - the exact Hessian is damped (Levenberg-Marquardt) after a step it could not take whole: far from
+//    a solution its curvature is small along some directions and its steps overshoot;
+//  - a QP that fails from the warm start δ = 0 is solved again from the solver's cold start.
 #include "common/control/nmpc/ocp.h"
 #include "common/control/qp/ipm_solver.h"
 
@@ -24,6 +29,11 @@ const char* to_string(SqpStatus status);
 struct SqpSettings {
   int max_iterations = 15;     // SQP iterations (paper: 15)
   int max_qp_iterations = 25;  // per QP (paper: 25)
+  // Interior-point iterations of all the QPs of one solve (beyond the paper, whose limits are the two
+  // above): with the corrections and restarts a solve may hold two QPs per iteration, and one that
+  // failed took 222 iterations and 30 ms at N = 60. Measured: converged Fig. 3 solves at N = 60 used
+  // 124 at most, and 150 leaves the share converged unchanged at every N (docs/QP-NOTES.md).
+  int max_total_qp_iterations = 150;
   // Converged when the relative KKT residual of the NLP <= kkt_tolerance ... (with the curvature the
   // residual at convergence is typically 1e-10: the last step is superlinear).
   double kkt_tolerance = 1e-5;
@@ -35,6 +45,16 @@ struct SqpSettings {
   // From the second iteration on, the QP's Hessian holds the dynamics' curvature weighted by the
   // last QP's costates (Ocp::linearize); false: Appendix A's Gauss-Newton Hessian throughout.
   bool exact_hessian = true;
+  // A full step that fails the Armijo test is corrected once: the QP again with the dynamics' rows
+  // shifted by their values at the full step (N&W (18.23)), its step tried whole.
+  bool second_order_correction = true;
+  // Levenberg-Marquardt damping μ of the exact Hessian, added to its diagonal times (1 + its largest
+  // entry) at each stage: μ becomes max(4μ, damping) after an exact step that was shortened, μ/2
+  // after one taken whole (0 below damping_floor); it starts at 0 in each solve. 0: no damping.
+  double damping = 1e-2;
+  double damping_floor = 1e-5;
+  // A QP that fails from the warm start δ = 0 is solved again from the QP solver's cold start.
+  bool qp_cold_restart = true;
 };
 
 // One SQP iteration, as the convergence benchmark reads it (SqpSettings::trace).
@@ -50,6 +70,8 @@ struct SqpIteration {
   int active_soft_rows = 0;         // soft rows with a positive slack in the QP's solution
   int active_bounds = 0;            // input bounds the QP's solution holds at the bound
   const char* hessian = "";         // the QP's Hessian: exact, projected or gauss-newton
+  double damping = 0.0;             // μ on the exact Hessian
+  bool corrected = false;           // the step taken is the second-order correction's
 };
 
 template <class Model>
@@ -115,8 +137,13 @@ class SqpSolver {
     Trajectory<Model>& w = out.trajectory;
     Trajectory<Model> trial = w;
     bool have_costates = false;  // the first QP has none yet: Gauss-Newton
+    damping_ = 0.0;
     for (int it = 1; it <= settings_.max_iterations; ++it) {
       if (Clock::now() > deadline) return fail(out, SqpStatus::kDeadline, "deadline passed");
+      if (out.qp_iterations >= settings_.max_total_qp_iterations) {
+        out.detail = "the QP iteration budget is spent";
+        break;
+      }
       out.iterations = it;
       const double violation = ocp_->dynamics_violation(w, x);
       // The QP's Hessian, best first (beyond Appendix A, which has Gauss-Newton only): the exact
@@ -128,11 +155,9 @@ class SqpSolver {
         if (hessian != Hessian::kGaussNewton && !have_costates) continue;
         ocp_->linearize(w, x, v, map, problem_.get(), hessian == Hessian::kGaussNewton ? nullptr : &costates_,
                         hessian == Hessian::kExact ? Ocp<Model>::Curvature::kExact : Ocp<Model>::Curvature::kProjected);
-        // Warm start at δ = 0: the iterate is the best guess of the solution (measured here: 14-17
-        // interior-point iterations instead of 22-80 from the solver's cold start).
-        const qp::Status qs = qp_->solve(*problem_, zero_states_, zero_inputs_, &solution_);
-        out.qp_iterations += solution_.iterations;
-        if (!usable(qs)) {
+        if (hessian == Hessian::kExact) damp(out.kkt_residual);
+        const qp::Status qs = solve_qp(&solution_, &out, hessian != Hessian::kExact);
+        if (!usable(qs, solution_)) {
           why_not = std::string("QP ") + qp::to_string(qs);
           continue;
         }
@@ -161,30 +186,41 @@ class SqpSolver {
           why_not = "the exact Hessian's step does not descend";
           continue;
         }
+        // Armijo's test on φ at w + α d, d the QP's step (37).
+        const auto sufficient = [&](const Trajectory<Model>& t, double alpha) {
+          const double merit = ocp_->objective(t, v, map) + nu * ocp_->dynamics_violation(t, x);
+          return std::isfinite(merit) && merit <= merit0 + settings_.armijo * alpha * std::min(slope, 0.0);
+        };
         double alpha = 1.0;
-        bool accepted = false;
-        while (alpha >= settings_.min_step) {
-          for (int i = 0; i <= n; ++i)  // (37)
-            trial.states[static_cast<std::size_t>(i)] = w.states[static_cast<std::size_t>(i)] + alpha * solution_.x[static_cast<std::size_t>(i)];
-          for (int i = 0; i < n; ++i)
-            trial.inputs[static_cast<std::size_t>(i)] = w.inputs[static_cast<std::size_t>(i)] + alpha * solution_.u[static_cast<std::size_t>(i)];
-          const double merit = ocp_->objective(trial, v, map) + nu * ocp_->dynamics_violation(trial, x);
-          if (std::isfinite(merit) && merit <= merit0 + settings_.armijo * alpha * std::min(slope, 0.0)) {
-            accepted = true;
-            break;
-          }
-          alpha *= 0.5;
+        step_to(w, solution_, alpha, &trial);
+        bool accepted = sufficient(trial, alpha);
+        bool corrected = false;
+        // The correction only where the full step raised the dynamics' violation (N&W Alg. 18.3): the
+        // Maratos case it is for; elsewhere its QP would be time spent for nothing.
+        if (!accepted && settings_.second_order_correction && ocp_->dynamics_violation(trial, x) > violation &&
+            correct(w, &trial, &out) && sufficient(trial, 1.0)) {
+          accepted = corrected = true;
+          std::swap(solution_, correction_);  // the step's QP: its multipliers are the new estimate
+        }
+        while (!accepted && (alpha *= 0.5) >= settings_.min_step) {
+          step_to(w, solution_, alpha, &trial);
+          accepted = sufficient(trial, alpha);
         }
         if (settings_.trace) {
           out.trace.back().merit = merit0;
           out.trace.back().slope = slope;
           out.trace.back().penalty = nu;
           out.trace.back().step = accepted ? alpha : 0.0;
+          out.trace.back().corrected = corrected;
+          out.trace.back().damping = hessian == Hessian::kExact ? damping_ : 0.0;
         }
         if (!accepted) {
           why_not = "no sufficient decrease of the merit function";
           continue;
         }
+        if (hessian == Hessian::kExact && settings_.damping > 0.0)  // Levenberg-Marquardt's update of μ
+          damping_ = alpha < 1.0 ? std::max(4.0 * damping_, settings_.damping)
+                                 : (damping_ / 2.0 < settings_.damping_floor ? 0.0 : damping_ / 2.0);
         penalty = nu;
         std::swap(w.states, trial.states);
         std::swap(w.inputs, trial.inputs);
@@ -211,11 +247,69 @@ class SqpSolver {
 
   // A QP stopped at its iteration limit still gives a usable direction if it is nearly solved.
   // (An infeasible QP can look stationary at its limit: its rows and gap must be small too.)
-  bool usable(qp::Status qs) const {
+  static bool usable(qp::Status qs, const qp::Solution<NX, NU>& solution) {
     if (qs == qp::Status::kSolved) return true;
-    const auto& res = solution_.residuals;
+    const auto& res = solution.residuals;
     return qs == qp::Status::kMaxIterations && res.stationarity < 1e-4 && res.dynamics < 1e-6 && res.inequality < 1e-6 &&
            res.complementarity < 1e-4;
+  }
+
+  // The QP held in problem_, warm started at δ = 0: the iterate is the best guess of the solution
+  // (measured here: 14-17 interior-point iterations instead of 22-80 from the solver's cold start).
+  // Where that start fails and `may_restart`, the cold start (measured: a warm start that stalled on
+  // complementarity at 25 iterations, and still at 100, solved cold in 14). Not for the exact
+  // Hessian's QP, which fails where it is not convex (the projection is next), nor for the
+  // correction's, which is optional: their restarts were time spent for nothing.
+  qp::Status solve_qp(qp::Solution<NX, NU>* solution, SqpResult<Model>* out, bool may_restart) {
+    qp::Status qs = qp_->solve(*problem_, zero_states_, zero_inputs_, solution);
+    out->qp_iterations += solution->iterations;
+    if (!usable(qs, *solution) && may_restart && settings_.qp_cold_restart) {
+      qs = qp_->solve(*problem_, solution);
+      out->qp_iterations += solution->iterations;
+    }
+    return qs;
+  }
+
+  // Levenberg-Marquardt: min(μ, r²) (1 + max |H_i|) on the diagonal of each stage's exact Hessian
+  // H_i, r the last relative KKT residual: near a solution the damping vanishes faster than the
+  // residual, so that the last steps stay Newton's (superlinear; Yamashita & Fukushima's rule).
+  void damp(double residual) {
+    const double mu = std::min(damping_, residual * residual);
+    if (!(mu > 0.0)) return;
+    for (auto& st : problem_->stages) {
+      const double scale = 1.0 + std::max(st.Q.cwiseAbs().maxCoeff(), st.R.cwiseAbs().maxCoeff());
+      st.Q.diagonal().array() += mu * scale;
+      st.R.diagonal().array() += mu * scale;
+    }
+  }
+
+  // (37): t = w + α d, d the step of `step`.
+  static void step_to(const Trajectory<Model>& w, const qp::Solution<NX, NU>& step, double alpha,
+                      Trajectory<Model>* t) {
+    for (std::size_t i = 0; i < w.states.size(); ++i) t->states[i] = w.states[i] + alpha * step.x[i];
+    for (std::size_t i = 0; i < w.inputs.size(); ++i) t->inputs[i] = w.inputs[i] + alpha * step.u[i];
+  }
+
+  // Second-order correction (N&W (18.23)): the QP again with each dynamics row's offset
+  // c_i(w) = f(ξ_i, μ_i) − ξ_{i+1} raised by its value c_i(w + d) at the full step `full` (so that
+  // J d̂ + c(w + d) − J d = 0), same Hessian and gradient; `full` becomes w + d̂. False when that QP
+  // is not usable. The rows' offsets are restored either way.
+  // ((32b) is linear: ξ_0 = x(k) holds at the full step already.)
+  bool correct(const Trajectory<Model>& w, Trajectory<Model>* full, SqpResult<Model>* out) {
+    const int n = ocp_->horizon();
+    offsets_.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      auto& st = problem_->stages[k];
+      offsets_[k] = st.d;
+      st.d += ocp_->law().model().step(full->states[k], full->inputs[k]) - full->states[k + 1];
+    }
+    if (!correction_.fits(problem_->dimensions())) correction_ = qp::Solution<NX, NU>(problem_->dimensions());
+    const qp::Status qs = solve_qp(&correction_, out, false);
+    for (int i = 0; i < n; ++i) problem_->stages[static_cast<std::size_t>(i)].d = offsets_[static_cast<std::size_t>(i)];
+    if (!usable(qs, correction_)) return false;
+    step_to(w, correction_, 1.0, full);
+    return true;
   }
 
   // An iteration's figures at iterate w, after its QP (SqpSettings::trace); the line search adds its own.
@@ -299,6 +393,9 @@ class SqpSolver {
   std::vector<qp::Vec<NX>> zero_states_;
   std::vector<qp::Vec<NU>> zero_inputs_;
   std::vector<State> costates_;
+  qp::Solution<NX, NU> correction_;  // the second-order correction's QP
+  std::vector<State> offsets_;        // the dynamics rows' offsets while correcting
+  double damping_ = 0.0;              // μ
 };
 
 }  // namespace fg::control::nmpc
