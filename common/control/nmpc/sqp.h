@@ -3,7 +3,7 @@
 // (37) with a backtracking line search on the exact ℓ1 penalty merit function
 // φ(w) = J(w) + ν (‖ξ_0 − x(k)‖₁ + Σ ‖f(ξ_i, μ_i) − ξ_{i+1}‖₁) ([39, Algorithm 6.7]; Nocedal & Wright
 // Alg. 18.3), ν above the largest costate, Armijo condition, halving α. Beyond Appendix A, each
-// for a measured reason (docs/QP-NOTES.md, "convergence"; docs/RESULTS.md has the numbers):
+// for a measured reason (docs/QP-NOTES.md, "The SQP"; docs/RESULTS.md has the numbers):
 //  - the QPs hold the dynamics' curvature weighted by the last costates (SqpSettings::exact_hessian):
 //    with Gauss-Newton the SQP converged only linearly (rate 0.5-0.7, the ignored curvature weighted
 //    by costates ~1e4 dominating R), and at N = 40 a fifth of the Fig. 3 solves ran out of iterations;
@@ -48,9 +48,10 @@ struct SqpSettings {
   // A full step that fails the Armijo test is corrected once: the QP again with the dynamics' rows
   // shifted by their values at the full step (N&W (18.23)), its step tried whole.
   bool second_order_correction = true;
-  // Levenberg-Marquardt damping μ of the exact Hessian, added to its diagonal times (1 + its largest
-  // entry) at each stage: μ becomes max(4μ, damping) after an exact step that was shortened, μ/2
-  // after one taken whole (0 below damping_floor); it starts at 0 in each solve. 0: no damping.
+  // Levenberg-Marquardt damping μ of the exact Hessian: min(μ, r²) times (1 + its largest entry) is
+  // added to its diagonal at each stage, r the last relative KKT residual. μ becomes
+  // max(4μ, damping) after an exact step that was shortened, μ/2 after one taken whole (0 below
+  // damping_floor); it starts at 0 in each solve. 0: no damping.
   double damping = 1e-2;
   double damping_floor = 1e-5;
   // A QP that fails from the warm start δ = 0 is solved again from the QP solver's cold start.
