@@ -11,13 +11,14 @@ recorded file and the independent checks: 0 violations, every target reached wit
 tolerance, every step with a command. cyclonedds and fastdds fly with DDS Security (a keystore made
 for the test); mixed flies without it (the vendors' secure handshakes do not interoperate:
 docs/SECURITY.md). killed-nmpc: the nmpc container's process is killed with SIGKILL at a random time
-of the flight (the seed is printed; --seed repeats it); the flight must go on (fallback, degraded
+2-12 s into the flight (the seed is printed; --seed repeats it); the flight must go on (fallback, degraded
 mode), the engine must start the container again by the compose file's restart policy, and the
 record must show the NMPC's answers after the steps flown without it.
 
 Exit 77 (CTest: skipped) when no container engine can run here, with the reason.
 """
 import argparse
+import datetime
 import json
 import os
 import random
@@ -80,7 +81,8 @@ DOMAINS = {"cyclonedds": 161, "fastdds": 162, "mixed": 163, "killed-nmpc": 164}
 
 
 def first_step_after(plant_log, up_started_wall):
-    """When the plant began its steps (its "realtime, N steps" line, UTC time of day), after up began."""
+    """When the plant began its steps (its "realtime, N steps" line, UTC time of day), in seconds
+    after up began; None before that line."""
     for line in plant_log.splitlines():
         if " steps of " in line and "realtime" in line:
             try:
@@ -91,12 +93,37 @@ def first_step_after(plant_log, up_started_wall):
             at = day + int(hours) * 3600 + int(minutes) * 60 + float(seconds)
             if at < up_started_wall - 43200:
                 at += 86400  # past midnight
-            return f"{at - up_started_wall:.1f} s"
-    return "unknown"
+            return at - up_started_wall
+    return None
 
 
 def container(project, service):
     return f"{project}_{service}_1"
+
+
+FIRST_STEP_TIMEOUT_S = 60
+
+
+def seconds_after(podman_time, wall):
+    """podman's "2026-12-24 02:10:42.430193317 +0000 UTC" as "X.Y s" after the epoch time `wall`."""
+    try:
+        day, clock, offset = podman_time.split()[:3]
+        whole, _, fraction = clock.partition(".")
+        at = datetime.datetime.strptime(f"{day} {whole} {offset}", "%Y-%m-%d %H:%M:%S %z").timestamp()
+        return f"{at + float('0.' + (fraction or '0')) - wall:.1f} s"
+    except ValueError:
+        return f"(unknown: '{podman_time}')"
+
+
+def wait_for_first_step(project, env, up_started_wall):
+    """Polls the plant's log until its first step; when that was, in seconds after up began, or None."""
+    for _ in range(int(FIRST_STEP_TIMEOUT_S / 0.2)):
+        out = run(["podman", "logs", container(project, "plant")], env=env, check=False)
+        first_step = first_step_after(out.stdout + out.stderr, up_started_wall)
+        if first_step is not None:
+            return first_step
+        time.sleep(0.2)
+    return None
 
 
 def fly(source, bin_dir, case, seed):
@@ -128,15 +155,21 @@ def fly(source, bin_dir, case, seed):
         up_s = time.monotonic() - up_started
         killed_at = None
         if case == "killed-nmpc":
-            delay = random.Random(seed).uniform(6.0, 16.0)
-            time.sleep(delay)
+            # The kill comes 2-12 s into the 25 s flight, so that the engine's restart and the
+            # new process's DDS Security handshakes (some seconds under load) end before it does.
+            first_step = wait_for_first_step(project, env, up_started_wall)
+            if first_step is None:
+                fail(f"the plant did not begin its steps within {FIRST_STEP_TIMEOUT_S} s of up")
+            delay = random.Random(seed).uniform(2.0, 12.0)
+            time.sleep(max(0.0, up_started + first_step + delay - time.monotonic()))
             pid = run(["podman", "inspect", "-f", "{{.State.Pid}}", container(project, "nmpc")], env=env).stdout.strip()
             if not pid.isdigit() or pid == "0":
                 fail(f"the nmpc container is not running {delay:.1f} s after up (pid '{pid}')")
             os.kill(int(pid), 9)  # SIGKILL of the container's process: a crash, which the restart policy answers
             killed_at = time.monotonic() - up_started
+            killed_wall = time.time()
             print(f"compose_flight_test: SIGKILL to the nmpc container's process (pid {pid}) {killed_at:.1f} s after "
-                  f"up began (seed {seed}; --seed {seed} repeats it)", flush=True)
+                  f"up began, {killed_at - first_step:.1f} s into the flight (seed {seed}; --seed {seed} repeats it)", flush=True)
         waited = run(["timeout", str(FLIGHT_TIMEOUT_S), "podman", "wait", container(project, "recorder")], env=env,
                      check=False)
         flight_s = time.monotonic() - up_started
@@ -149,6 +182,8 @@ def fly(source, bin_dir, case, seed):
             logs[service] = out.stdout + out.stderr
         restarts = run(["podman", "inspect", "-f", "{{.RestartCount}}", container(project, "nmpc")], env=env,
                        check=False).stdout.strip()
+        nmpc_started = run(["podman", "inspect", "-f", "{{.State.StartedAt}}", container(project, "nmpc")], env=env,
+                           check=False).stdout.strip()
     finally:
         down_started = time.monotonic()
         run(compose + ["down", "-v"], env=env, check=False, timeout=120)
@@ -159,6 +194,7 @@ def fly(source, bin_dir, case, seed):
     if recorder_exit != "0":
         fail(f"the recorder exited {recorder_exit}; its log ends:\n{logs['recorder'][-2000:]}")
     first_step = first_step_after(logs["plant"], up_started_wall)
+    first_step = "unknown" if first_step is None else f"{first_step:.1f} s"
     print(f"compose_flight_test: {case}: up {up_s:.1f} s, first step {first_step} after up began, up to the recorder's "
           f"end {flight_s:.1f} s, down {down_s:.1f} s", flush=True)
 
@@ -209,11 +245,13 @@ def fly(source, bin_dir, case, seed):
         last_without = max((i for i, s in enumerate(sources) if s == "psc"), default=-1)
         if last_nmpc < last_without:
             problems.append("the NMPC's answers did not come back after degraded mode")
-        print(f"compose_flight_test: killed-nmpc: nmpc restarted {restarts} time(s), {starts} starts in its log, "
-              f"{missing} steps without an NMPC answer in time, {sources.count('psc')} in degraded mode", flush=True)
+        print(f"compose_flight_test: killed-nmpc: nmpc restarted {restarts} time(s), the last start "
+              f"{seconds_after(nmpc_started, killed_wall)} after the kill, "
+              f"{starts} starts in its log, {missing} steps without an NMPC answer in time, "
+              f"{sources.count('psc')} in degraded mode", flush=True)
     if problems:
         for service in ("plant", "governor", "nmpc"):
-            print(f"--- {service} log ends:\n{logs[service][-1500:]}", file=sys.stderr)
+            print(f"--- {service} log ends:\n{logs[service][-(4000 if service == 'nmpc' else 1500):]}", file=sys.stderr)
         fail(f"{case}: " + "; ".join(problems))
     shutil.rmtree(work, ignore_errors=True)
     print(f"compose_flight_test: {case}: passed")
