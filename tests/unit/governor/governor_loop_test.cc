@@ -6,14 +6,10 @@
 
 #include "common/config/scenario.h"
 #include "common/control/erg_psc.h"
+#include "tests/support/in_memory_topics.h"
 
 #include <gtest/gtest.h>
 
-#include <deque>
-#include <map>
-#include <memory>
-#include <mutex>
-#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,81 +20,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-// One topic in memory: what was written to it (writer side), and what a reader will take, each
-// sample with the writer it names.
-template <class T>
-struct Topic {
-  std::mutex mutex;
-  std::deque<std::pair<T, std::string>> to_take;
-  std::vector<T> written;
+using test_support::Topic;
+using test_support::reader_of;
+using test_support::writer_of;
 
-  void deliver(const T& sample, const std::string& writer) {
-    std::lock_guard<std::mutex> lock(mutex);
-    to_take.emplace_back(sample, writer);
-  }
-  std::vector<T> written_so_far() {
-    std::lock_guard<std::mutex> lock(mutex);
-    return written;
-  }
-};
-
-template <class T>
-class TopicReader final : public dds::detail::ReaderBackend {
- public:
-  explicit TopicReader(Topic<T>& topic) : topic_(&topic) {}
-  bool take(void* message, dds::SampleInfo* info) override {
-    std::lock_guard<std::mutex> lock(topic_->mutex);
-    if (topic_->to_take.empty()) return false;
-    *static_cast<T*>(message) = topic_->to_take.front().first;
-    if (info != nullptr) info->writer = topic_->to_take.front().second;
-    topic_->to_take.pop_front();
-    return true;
-  }
-  bool wait(std::chrono::nanoseconds timeout) override {
-    std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(timeout, 1ms));
-    return true;
-  }
-  dds::ReaderStatus status() const override { return {}; }
-  bool wait_for_writers(int, std::chrono::nanoseconds) override { return true; }
-
- private:
-  Topic<T>* topic_;
-};
-
-template <class T>
-class TopicWriter final : public dds::detail::WriterBackend {
- public:
-  explicit TopicWriter(Topic<T>& topic) : topic_(&topic) {}
-  void write(const void* message) override {
-    std::lock_guard<std::mutex> lock(topic_->mutex);
-    topic_->written.push_back(*static_cast<const T*>(message));
-  }
-  dds::WriterStatus status() const override { return {}; }
-  bool wait_for_readers(int, std::chrono::nanoseconds) override { return true; }
-  bool wait_for_acknowledgments(std::chrono::nanoseconds) override { return true; }
-
- private:
-  Topic<T>* topic_;
-};
-
-template <class T>
-dds::Reader<T> reader_of(Topic<T>& topic) {
-  return dds::Reader<T>(std::make_unique<TopicReader<T>>(topic));
-}
-template <class T>
-dds::Writer<T> writer_of(Topic<T>& topic) {
-  return dds::Writer<T>(std::make_unique<TopicWriter<T>>(topic));
-}
-
-// Discovery as a table: writer -> its participant's name ("" not of this run).
-const std::map<std::string, std::string> kWriters = {
-    {"perception-w", "perception"}, {"mission-w", "fgctl"}, {"stranger-w", ""}, {"nmpc-w", "nmpc"}};
-
-std::optional<std::string> participant_of(const std::string& writer) {
-  const auto it = kWriters.find(writer);
-  if (it == kWriters.end()) return std::nullopt;
-  return it->second;
-}
+// Which participant wrote what ("" not of this run).
+const auto participant_of = test_support::discovery_of(
+    {{"perception-w", "perception"}, {"mission-w", "fgctl"}, {"stranger-w", ""}, {"nmpc-w", "nmpc"}});
 
 class GovernorLoopTest : public ::testing::Test {
  protected:
