@@ -7,4 +7,6 @@ bash scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 targets=()
 for t in "$@"; do targets+=(--target "$t"); done
+started=$(date +%s)
 cmake --build build -j"$(nproc)" "${targets[@]}"
+echo "build.sh: ${*:-everything} built in $(( $(date +%s) - started )) s on $(nproc) cores" >&2

@@ -130,7 +130,7 @@ std::vector<cli::OptionSpec> standard_options() {
           {"domain", "ID", "DDS domain id (0..232)", "0"},
           {"dds-vendor", "NAME", "cyclonedds | fastdds (default: $FG_DDS_VENDOR, else cyclonedds)", ""},
           {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
-          {"vehicle", "ID", "vehicle id (the key of every topic)", "uav0"},
+          {"vehicle", "ID", "vehicle id (the key of every topic)", kDefaultVehicleId},
           {"run-id", "HEX", "the run's identity (1..16 hex digits; fgctl run passes its own): stamped on every sample written, samples of another run dropped and counted; 0: none, samples of any run taken", "0"},
           {"keystore", "DIR", "DDS Security: the keystore (fgctl security create-keystore) whose identity the service takes (default: $FG_KEYSTORE)", ""},
           {"identity", "NAME", "the keystore's identity to take (default: the service's name)", ""},
@@ -148,6 +148,12 @@ dds::QosOptions writer_options() {
 dds::QosOptions trajectory_writer_options() {
   dds::QosOptions o;
   o.history_depth = 32;
+  return o;
+}
+
+dds::QosOptions target_qos_options() {
+  dds::QosOptions o;
+  o.history_depth = kTargetHistoryDepth;
   return o;
 }
 

@@ -38,6 +38,9 @@ class Log {
 bool stop_requested();
 void install_stop_handlers();
 
+// The vehicle id when none is given: the key of every topic, in every service and fgctl command.
+inline constexpr const char* kDefaultVehicleId = "uav0";
+
 // The standard options, to be appended to a service's own.
 std::vector<cli::OptionSpec> standard_options();
 
@@ -59,6 +62,10 @@ dds::QosOptions trajectory_writer_options();
 // The QoS options of a reader that never looks at its deadline or its writers' liveliness
 // (QosOptions::unwatched): the nmpc's requests, the plant's commands, fgctl's recorder.
 dds::QosOptions unwatched_reader_options();
+// fg/mission/target's writers and readers: kTargetHistoryDepth deep (on its latched profile), so
+// that a governor that joins late still gets a whole mission's targets.
+inline constexpr int kTargetHistoryDepth = 16;
+dds::QosOptions target_qos_options();
 
 // Parses the standard options' values: loads the scenario, creates the participant. Throws
 // cli::UsageError (bad flag value), config::ScenarioError (bad scenario), dds::DdsError.

@@ -83,7 +83,7 @@ std::string now_stamp();
 // `name` of `path` with `body`, keeps the others, and rewrites the page. Throws on I/O failure.
 void update_results_page(const std::string& path, const std::string& name, const std::string& body);
 
-// The command line as typed, for the page ("fgctl bench table1 --repeat 3").
+// The command line as typed, for the page ("fgctl bench table1 --repeats 3").
 std::string command_line(int argc, char** argv);
 
 void write_text_file(const std::string& path, const std::string& text);  // throws std::runtime_error

@@ -250,11 +250,11 @@ int bench_table1(int argc, char** argv, int first) {
                  "gain margin to the longest N from (31), and what the paper lacks (p50/p99, SQP iterations,\n"
                  "fallback steps, violations, cost against the target, time to reach each target, peak RSS).\n"
                  "Writes table1.md and table1.csv into --out; with --results FILE rewrites the Table I\n"
-                 "section of FILE (docs/RESULTS.md). Times are medians over --repeat runs of each column.",
+                 "section of FILE (docs/RESULTS.md). Times are medians over --repeats runs of each column.",
                  {{"scenario", "FILE", "scenario file", "deploy/scenarios/paper_fig3.textproto"},
                   {"horizons", "LIST", "NMPC horizons N, comma-separated", "5,10,15,40,60"},
                   {"duration", "S", "override the scenario's duration [s] (0: the scenario's)", "0"},
-                  {"repeat", "R", "runs per column; times are the medians", "3"},
+                  {"repeats", "R", "runs per column; times are the medians", "3"},
                   {"nmpc-alone", "", "also run the NMPC alone (v = r) for each N", ""},
                   {"out", "DIR", "output folder", "out/bench-table1-<time>"},
                   {"results", "FILE", "rewrite the Table I section of this page (docs/RESULTS.md)", ""},
@@ -262,8 +262,8 @@ int bench_table1(int argc, char** argv, int first) {
                   {"quiet", "", "no progress on stderr", ""}});
   if (!args.parse(argc, argv, first)) return cli::kOk;
   const std::vector<int> horizons = bench::parse_horizons(args.get("horizons"), "horizons");
-  const int repeats = args.get_int("repeat");
-  if (repeats < 1) throw cli::UsageError("fgctl bench table1: --repeat must be >= 1");
+  const int repeats = args.get_int("repeats");
+  if (repeats < 1) throw cli::UsageError("fgctl bench table1: --repeats must be >= 1");
   const double duration = args.get_double("duration");
   config::LoadedScenario scenario;
   try {

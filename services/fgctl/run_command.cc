@@ -220,7 +220,7 @@ int run_command(int argc, char** argv, int first) {
                   {"out", "DIR", "output folder", "out/run-<scenario>-<controller>-<time>"},
                   {"domain", "ID", "DDS domain id (default: the first of 0..232 where discovery finds no other participant; said on stderr and in summary.json); a given one that is in use is refused unless --join", ""},
                   {"join", "", "with --domain: fly there even when another system is on it (its samples, of another run id, are left out)", ""},
-                  {"vehicle", "ID", "the vehicle's id (the key of every topic, passed to every service)", "uav0"},
+                  {"vehicle", "ID", "the vehicle's id (the key of every topic, passed to every service)", services::kDefaultVehicleId},
                   {"dds-vendor", "NAME", "vendor of every service and of fgctl ($FG_DDS_VENDOR, else cyclonedds)", ""},
                   {"plant-vendor", "NAME", "vendor of plant_sim (default: --dds-vendor)", ""},
                   {"perception-vendor", "NAME", "vendor of perception", ""},
@@ -402,9 +402,8 @@ int run_command(int argc, char** argv, int first) {
   std::set<int> run_pids = {static_cast<int>(getpid())};
   // When to ask discovery again who is on the domain: for a writer not known yet, and every 500 ms.
   auto learn_unknown_at = Clock::now(), learn_all_at = Clock::now();
-  dds::QosOptions target_qos;
-  target_qos.history_depth = 16;
-  auto target_writer = participant->writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, target_qos);
+  auto target_writer =
+      participant->writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, services::target_qos_options());
 
   record::RecordHeader header;
   header.set_format_version(record::kRecordFormatVersion);
@@ -630,7 +629,7 @@ int record_command(int argc, char** argv, int first) {
                   {"domain", "ID", "DDS domain id", "0"},
                   {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
                   {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
-                  {"vehicle", "ID", "vehicle id", "uav0"},
+                  {"vehicle", "ID", "vehicle id", services::kDefaultVehicleId},
                   {"keystore", "DIR", "DDS Security: the keystore of a secure system (default: $FG_KEYSTORE)", ""},
                   {"identity", "NAME", "the keystore's identity to take", "recorder"},
                   {"insecure", "", "no DDS Security, even with $FG_KEYSTORE set", ""},

@@ -26,8 +26,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr int kTargetHistoryDepth = 16;  // the governor's reader of fg/mission/target keeps 16
-
 const char* kTopicUsage =
     "usage: fgctl topic <verb> [TOPIC] [options]\n\n"
     "verbs:\n"
@@ -287,9 +285,8 @@ MissionView observe_mission(dds::Participant& participant, std::chrono::nanoseco
   constexpr auto kHistorySettle = std::chrono::milliseconds(1500);  // for the latched targets to arrive
   const auto started = Clock::now();
   auto states = participant.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState);
-  dds::QosOptions options;
-  options.history_depth = kTargetHistoryDepth;
-  auto targets = participant.reader<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, options);
+  auto targets = participant.reader<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched,
+                                                          services::target_qos_options());
   MissionView view;
   dds::PlantState state;
   if (states->take_within(state, wait)) {
@@ -305,9 +302,8 @@ MissionView observe_mission(dds::Participant& participant, std::chrono::nanoseco
 
 // Waits for a reader of fg/mission/target, writes the targets, and keeps the writer for --linger.
 int publish_targets(dds::Participant& participant, const cli::Args& args, const std::vector<dds::TargetReference>& targets) {
-  dds::QosOptions options;
-  options.history_depth = kTargetHistoryDepth;
-  auto writer = participant.writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, options);
+  auto writer = participant.writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched,
+                                                        services::target_qos_options());
   if (!writer->wait_for_readers(1, seconds_option(args, "wait"))) {
     std::cerr << "fgctl topic pub: no reader of " << dds::topics::kTarget << " within " << args.get("wait")
               << " s (is the governor running on domain " << participant.domain_id() << "?); nothing published\n";
@@ -336,14 +332,14 @@ int publish_mission(const cli::Args& args) {
     std::cerr << "fgctl topic pub: " << e.what() << '\n';
     return cli::kBadInput;
   }
-  if (static_cast<int>(scenario.targets.size()) > kTargetHistoryDepth) {
+  if (static_cast<int>(scenario.targets.size()) > services::kTargetHistoryDepth) {
     throw cli::UsageError("fgctl topic pub: the scenario has " + std::to_string(scenario.targets.size()) +
-                          " targets; the governor keeps " + std::to_string(kTargetHistoryDepth));
+                          " targets; the governor keeps " + std::to_string(services::kTargetHistoryDepth));
   }
   std::vector<dds::TargetReference> targets;
   for (std::size_t i = 0; i < scenario.targets.size(); ++i) {
     dds::TargetReference t;
-    t.vehicle_id = args.has("vehicle") ? args.get("vehicle") : "uav0";
+    t.vehicle_id = args.has("vehicle") ? args.get("vehicle") : services::kDefaultVehicleId;
     t.seq = static_cast<std::int64_t>(i);
     t.r = {scenario.targets[i].r(0), scenario.targets[i].r(1), 0.0};
     t.requested_at_s = scenario.targets[i].time;
@@ -393,7 +389,7 @@ int pub_verb(const CommandLine& line) {
     if (!std::isfinite(value)) throw cli::UsageError("fgctl topic pub: r must be finite");
   }
   if (args.has("vehicle")) proto.set_vehicle_id(args.get("vehicle"));
-  if (proto.vehicle_id().empty()) proto.set_vehicle_id("uav0");
+  if (proto.vehicle_id().empty()) proto.set_vehicle_id(services::kDefaultVehicleId);
   if (args.has("run-id")) proto.set_run_id(run_id_option(args));
   const auto wait = seconds_option(args, "wait");
   if (args.has("at")) proto.set_requested_at_s(args.get_double("at"));

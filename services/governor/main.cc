@@ -50,9 +50,7 @@ int governor_main(int argc, char** argv) {
   auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {},
                                           dds::ReaderOptions(c.vehicle_id, [&loop] { loop.on_states(); }));
   auto maps = p.reader<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched, {}, {c.vehicle_id});
-  dds::QosOptions target_qos;
-  target_qos.history_depth = 16;
-  auto targets = p.reader<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, target_qos, {c.vehicle_id});
+  auto targets = p.reader<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, target_qos_options(), {c.vehicle_id});
   auto solutions = p.reader<dds::NmpcSolution>(dds::topics::kNmpcSolution, dds::QosProfile::kRequestReply, {},
                                                dds::ReaderOptions(c.vehicle_id, [&loop] { loop.on_solutions(); }));
   auto requests = p.writer<dds::NmpcRequest>(dds::topics::kNmpcRequest, dds::QosProfile::kRequestReply, trajectory_writer_options());

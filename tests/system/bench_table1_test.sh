@@ -30,7 +30,7 @@ expect_exit() {
 expect_exit 0 bench --help
 grep -q "table1" "$work/out" || fail "fgctl bench --help does not list table1"
 expect_exit 0 bench table1 --help
-for option in --horizons --duration --repeat --out --results --json --quiet; do
+for option in --horizons --duration --repeats --out --results --json --quiet; do
   grep -qF -- "$option" "$work/out" || fail "fgctl bench table1 --help lacks $option"
 done
 expect_exit 2 bench
@@ -39,12 +39,12 @@ expect_exit 2 bench table1 --no-such-flag
 grep -qF -- "--no-such-flag" "$work/err" || fail "the bad flag is not named: $(cat "$work/err")"
 expect_exit 2 bench table1 --horizons 5,x
 expect_exit 2 bench table1 --horizons 5,5
-expect_exit 2 bench table1 --repeat 0
+expect_exit 2 bench table1 --repeats 0
 expect_exit 2 bench table1 --duration -1
 expect_exit 3 bench table1 --scenario "$work/missing.textproto"
 
 out="$work/table1"
-expect_exit 0 bench table1 --scenario "$scenario" --horizons 5,10 --duration 4 --repeat 1 --quiet \
+expect_exit 0 bench table1 --scenario "$scenario" --horizons 5,10 --duration 4 --repeats 1 --quiet \
   --out "$out" --results "$work/RESULTS.md"
 cat "$work/out"
 for file in table1.md table1.csv summary-erg-psc.json summary-fg-nmpc-5.json summary-fg-nmpc-10.json; do
@@ -79,12 +79,12 @@ grep -qF "Speed goals" "$out/table1.md" || fail "table1.md lacks the speed goals
 grep -qF "<!-- bench:table1 -->" "$work/RESULTS.md" || fail "RESULTS.md lacks the table1 section"
 grep -qF "<!-- bench:fig4 -->" "$work/RESULTS.md" || fail "RESULTS.md lacks the fig4 placeholder"
 # Regenerating replaces the section rather than adding a second one.
-expect_exit 0 bench table1 --scenario "$scenario" --horizons 5 --duration 1 --repeat 1 --quiet \
+expect_exit 0 bench table1 --scenario "$scenario" --horizons 5 --duration 1 --repeats 1 --quiet \
   --out "$work/again" --results "$work/RESULTS.md"
 count=$(grep -cF "<!-- bench:table1 -->" "$work/RESULTS.md")
 [ "$count" -eq 1 ] || fail "RESULTS.md has $count table1 sections after regenerating, expected 1"
 
-expect_exit 0 bench table1 --scenario "$scenario" --horizons 5 --duration 1 --repeat 1 --quiet --json --out "$work/json"
+expect_exit 0 bench table1 --scenario "$scenario" --horizons 5 --duration 1 --repeats 1 --quiet --json --out "$work/json"
 /usr/bin/python3 -c "import json,sys; rows=json.load(open(sys.argv[1])); assert len(rows) == 2, rows" "$work/out" \
   || fail "--json does not print two rows: $(cat "$work/out")"
 
