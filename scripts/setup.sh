@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3-matplotlib python3-protobuf
   cyclonedds-dev cyclonedds-tools libfastrtps-dev libfastcdr-dev fastddsgen tshark iproute2 openssl
-  docker-compose
+  docker-compose clang-format
 )
 # The container engine of the container tests (tests/containers), unless FG_SETUP_CONTAINER_ENGINE=0
 # (docker/Dockerfile's build stage): runc, not crun, whose Debian 12 build fails on a cgroup-v1 host

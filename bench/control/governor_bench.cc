@@ -15,7 +15,8 @@ namespace {
 using Model = fg::model::DiscreteModel<fg::model::PlanarQuadrotor>;
 
 struct World {
-  fg::config::LoadedScenario scenario = fg::config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
+  fg::config::LoadedScenario scenario =
+      fg::config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
   fg::model::PlanarQuadrotor plant{scenario.vehicle};
   Model model{plant, scenario.governor.sample_time, 1};
   fg::control::TerminalLaw<Model> law{model, scenario.cost, Model::Reference::Zero()};
@@ -45,7 +46,8 @@ void BM_Dsm(benchmark::State& state) {
   x(3) = 0.8;
   const Model::Reference v(1.5, -0.3);
   for (auto _ : state) benchmark::DoNotOptimize(dsm.evaluate(x, v).value);
-  state.SetLabel(std::to_string(w.map.size()) + " obstacles, N_FG = " + std::to_string(w.scenario.governor.prediction_steps));
+  state.SetLabel(std::to_string(w.map.size()) +
+                 " obstacles, N_FG = " + std::to_string(w.scenario.governor.prediction_steps));
 }
 BENCHMARK(BM_Dsm)->Arg(15)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 

@@ -20,7 +20,8 @@ using Model = fg::model::DiscreteModel<fg::model::PlanarQuadrotor>;
 namespace nmpc = fg::control::nmpc;
 
 struct Fig3Ocp {
-  fg::config::LoadedScenario scenario = fg::config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
+  fg::config::LoadedScenario scenario =
+      fg::config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
   fg::model::PlanarQuadrotor plant{scenario.vehicle};
   Model model{plant, scenario.governor.sample_time, scenario.model_substeps};
   fg::control::TerminalLaw<Model> law{model, scenario.cost, Model::Reference::Zero()};

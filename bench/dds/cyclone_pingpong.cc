@@ -184,7 +184,8 @@ int ping(const Command& command) {
     const auto until = Clock::now() + timeout;
     while (Clock::now() < until) {
       bool ours = false;
-      take_all<fg_msg_NmpcSolution>(e.reader, [&](const fg_msg_NmpcSolution& s) { ours = ours || s.seq == request.seq; });
+      take_all<fg_msg_NmpcSolution>(e.reader,
+                                    [&](const fg_msg_NmpcSolution& s) { ours = ours || s.seq == request.seq; });
       if (ours) return Clock::now();
       dds_waitset_wait(e.waitset, nullptr, 0, DDS_MSECS(100));
     }

@@ -20,7 +20,8 @@ std::atomic<bool> stop{false};
 void on_signal(int) { stop = true; }
 
 int usage(const char* why) {
-  std::fprintf(stderr, "dds_echo: %s\nusage: dds_echo cyclonedds|fastdds DOMAIN [MAX_SECONDS [waitset|listener]]\n", why);
+  std::fprintf(stderr, "dds_echo: %s\nusage: dds_echo cyclonedds|fastdds DOMAIN [MAX_SECONDS [waitset|listener]]\n",
+               why);
   return 2;
 }
 
@@ -29,10 +30,11 @@ int usage(const char* why) {
 int main(int argc, char** argv) {
   using namespace fg::dds;
   if (argc >= 2 && std::string(argv[1]) == "--help") {
-    std::printf("usage: dds_echo cyclonedds|fastdds DOMAIN [MAX_SECONDS [waitset|listener]]\n"
-                "Answers every fg/nmpc/request with an fg/nmpc/solution of the same seq (the far end of\n"
-                "dds_roundtrip_bench), from a loop that waits for requests (waitset) or on the thread that\n"
-                "delivers them (listener). Stops on SIGTERM or after MAX_SECONDS (default 300).\n");
+    std::printf(
+        "usage: dds_echo cyclonedds|fastdds DOMAIN [MAX_SECONDS [waitset|listener]]\n"
+        "Answers every fg/nmpc/request with an fg/nmpc/solution of the same seq (the far end of\n"
+        "dds_roundtrip_bench), from a loop that waits for requests (waitset) or on the thread that\n"
+        "delivers them (listener). Stops on SIGTERM or after MAX_SECONDS (default 300).\n");
     return 0;
   }
   if (argc < 3 || argc > 5) return usage("wrong number of arguments");

@@ -111,7 +111,8 @@ void BM_RequestReply(benchmark::State& state) {
     if (listener) {
       options.on_data_available = [&] {
         NmpcSolution reply;
-        for (Reader<NmpcSolution>* reader = listened.load(); reader != nullptr && reader->take(reply);) clock.taken(reply.seq);
+        for (Reader<NmpcSolution>* reader = listened.load(); reader != nullptr && reader->take(reply);)
+          clock.taken(reply.seq);
       };
     }
     auto solutions = participant->reader<NmpcSolution>(topics::kNmpcSolution, QosProfile::kRequestReply, {}, options);
@@ -174,7 +175,8 @@ constexpr int kFast = static_cast<int>(Vendor::kFastDds);
 
 // Every pair waiting for its samples, then the same-vendor pairs with listener delivery.
 void vendor_pairs(benchmark::internal::Benchmark* b, int rate_hz) {
-  for (const auto& [requester, echo] : {std::pair{kCyclone, kCyclone}, {kFast, kFast}, {kCyclone, kFast}, {kFast, kCyclone}})
+  for (const auto& [requester, echo] :
+       {std::pair{kCyclone, kCyclone}, {kFast, kFast}, {kCyclone, kFast}, {kFast, kCyclone}})
     b->Args({requester, echo, rate_hz, 0});
   for (const int vendor : {kCyclone, kFast}) b->Args({vendor, vendor, rate_hz, 1});
 }

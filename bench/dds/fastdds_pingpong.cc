@@ -114,8 +114,8 @@ class Endpoints {
     fdds::TypeSupport solution_type(new fg::msg::NmpcSolutionPubSubType());
     request_type.register_type(participant_);
     solution_type.register_type(participant_);
-    fdds::Topic* requests =
-        participant_->create_topic(fg::dds::topics::kNmpcRequest, request_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* requests = participant_->create_topic(fg::dds::topics::kNmpcRequest, request_type.get_type_name(),
+                                                       fdds::TOPIC_QOS_DEFAULT);
     fdds::Topic* solutions = participant_->create_topic(fg::dds::topics::kNmpcSolution, solution_type.get_type_name(),
                                                         fdds::TOPIC_QOS_DEFAULT);
     if (requests == nullptr || solutions == nullptr) return;

@@ -44,14 +44,15 @@ inline bool parse_whole(const char* text, long low, long high, long* value) {
 struct Command {
   bool ping = false;
   long domain = 0;
-  long max_seconds = 300;      // pong
+  long max_seconds = 300;       // pong
   long rate_hz = 0, count = 0;  // ping
   Delivery delivery = Delivery::kWaitset;
 };
 
 // The command, or none with *exit_code set: 0 after --help (`about` and the usage on stdout), 2 for
 // a bad command line (what is wrong and the usage on stderr).
-inline std::optional<Command> parse_command(const char* tool, const char* about, int argc, char** argv, int* exit_code) {
+inline std::optional<Command> parse_command(const char* tool, const char* about, int argc, char** argv,
+                                            int* exit_code) {
   const std::string usage = std::string("usage: ") + tool + " pong DOMAIN [MAX_SECONDS [waitset|listener]]\n       " +
                             tool + " ping DOMAIN RATE_HZ COUNT [waitset|listener]\n";
   const auto refuse = [&](const char* why) -> std::optional<Command> {

@@ -18,10 +18,14 @@ using Vec3 = Eigen::Vector3d;
 
 ObstacleSpec primitive(int kind) {
   switch (kind) {
-    case 0: return ObstacleSpec::circle({0.0, 0.0}, 0.8);
-    case 1: return ObstacleSpec::ellipse({0.0, 0.0}, {1.2, 0.5}, 0.6);
-    case 2: return ObstacleSpec::rectangle({0.0, 0.0}, {1.6, 0.6}, 0.6);
-    default: return ObstacleSpec::convex_polygon({{-0.9, -0.7}, {0.6, -1.0}, {1.3, 0.1}, {0.3, 1.2}, {-1.3, 0.5}});
+    case 0:
+      return ObstacleSpec::circle({0.0, 0.0}, 0.8);
+    case 1:
+      return ObstacleSpec::ellipse({0.0, 0.0}, {1.2, 0.5}, 0.6);
+    case 2:
+      return ObstacleSpec::rectangle({0.0, 0.0}, {1.6, 0.6}, 0.6);
+    default:
+      return ObstacleSpec::convex_polygon({{-0.9, -0.7}, {0.6, -1.0}, {1.3, 0.1}, {0.3, 1.2}, {-1.3, 0.5}});
   }
 }
 
@@ -33,7 +37,7 @@ Vec3 query_point(const ObstacleMap& map, int regime) {
   if (regime == kCentreInside) return 0.1 * direction;
   double s = 0.0;
   while (map.distance(0, s * direction).distance < -kR) s += 1e-3;  // walk out to the boundary
-  return (s + 0.5 * kR) * direction;                                 // ball overlaps, centre outside
+  return (s + 0.5 * kR) * direction;                                // ball overlaps, centre outside
 }
 
 bool in_regime(double distance, int regime) {

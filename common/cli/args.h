@@ -11,12 +11,12 @@ namespace fg::cli {
 
 enum ExitCode : int {
   kOk = 0,
-  kFailure = 1,          // the run could not be completed
-  kUsage = 2,            // bad command line
-  kBadInput = 3,         // a bad scenario or other input file
-  kSafetyViolated = 4,   // the run completed, but a constraint was violated
-  kDomainTaken = 5,      // the DDS domain asked for is in use by another system (fgctl run --domain)
-  kForeignWriter = 6,    // the run completed, but a writer not of the system wrote samples the loop took
+  kFailure = 1,         // the run could not be completed
+  kUsage = 2,           // bad command line
+  kBadInput = 3,        // a bad scenario or other input file
+  kSafetyViolated = 4,  // the run completed, but a constraint was violated
+  kDomainTaken = 5,     // the DDS domain asked for is in use by another system (fgctl run --domain)
+  kForeignWriter = 6,   // the run completed, but a writer not of the system wrote samples the loop took
 };
 
 class UsageError : public std::runtime_error {
@@ -25,7 +25,7 @@ class UsageError : public std::runtime_error {
 };
 
 struct OptionSpec {
-  std::string name;  // without the leading "--"
+  std::string name;        // without the leading "--"
   std::string value_name;  // empty for a flag
   std::string help;
   std::string default_value;  // shown in --help; empty = none
@@ -40,7 +40,7 @@ class Args {
 
   bool has(const std::string& name) const;
   std::string get(const std::string& name) const;  // the value or the spec's default
-  int get_int(const std::string& name) const;       // throws UsageError naming the option
+  int get_int(const std::string& name) const;      // throws UsageError naming the option
   double get_double(const std::string& name) const;
 
  private:

@@ -80,8 +80,7 @@ class Checker {
         path.push_back({f, -1});
         if (f->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE)
           require(std::isfinite(r->GetDouble(message, f)), path, "must be a finite number");
-        else if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE)
-          require_finite(r->GetMessage(message, f), path);
+        else if (f->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) require_finite(r->GetMessage(message, f), path);
         path.pop_back();
       }
     }
@@ -127,7 +126,8 @@ FieldPath operator+(FieldPath path, PathStep step) {
   return path;
 }
 
-Eigen::Vector2d point2(const google::protobuf::RepeatedField<double>& values, const Checker& check, const FieldPath& path) {
+Eigen::Vector2d point2(const google::protobuf::RepeatedField<double>& values, const Checker& check,
+                       const FieldPath& path) {
   check.require(values.size() == 2, path, "expected 2 numbers [y, z], got " + std::to_string(values.size()));
   return {values.Get(0), values.Get(1)};
 }
@@ -161,7 +161,8 @@ geometry::ObstacleSpec obstacle_spec(const Obstacle& o, const Checker& check, co
       const FieldPath p = path + PathStep{field_of(o, "polygon"), -1};
       std::vector<Eigen::Vector2d> vertices;
       for (int i = 0; i < o.polygon().vertices_size(); ++i)
-        vertices.push_back(point2(o.polygon().vertices(i).p(), check, p + PathStep{field_of(o.polygon(), "vertices"), i}));
+        vertices.push_back(
+            point2(o.polygon().vertices(i).p(), check, p + PathStep{field_of(o.polygon(), "vertices"), i}));
       auto spec = geometry::ObstacleSpec::convex_polygon(vertices);
       try {
         geometry::validate(spec);
@@ -287,8 +288,8 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
     const double clearance = map.distance(i, start).distance;
     if (clearance <= 0.0) {
       std::ostringstream msg;
-      msg << "overlaps the vehicle at its initial position [" << start(0) << ", " << start(1)
-          << "] (clearance " << clearance << " m)";
+      msg << "overlaps the vehicle at its initial position [" << start(0) << ", " << start(1) << "] (clearance "
+          << clearance << " m)";
       check.fail(path, msg.str());
     }
   }
@@ -321,7 +322,8 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   positive(t.nf_smoothing(), "nf_smoothing");
   check.require(t.nf_static_margin() > 0.0 && t.nf_static_margin() < t.nf_influence(), at(t, "nf_static_margin", tp),
                 "need 0 < nf_static_margin < nf_influence");
-  check.require(t.nf_circulation() >= 0.0, at(t, "nf_circulation", tp), "must be >= 0 (its sign is chosen per obstacle)");
+  check.require(t.nf_circulation() >= 0.0, at(t, "nf_circulation", tp),
+                "must be >= 0 (its sign is chosen per obstacle)");
   check.require(t.nf_boundary_circulation() >= 0.0, at(t, "nf_boundary_circulation", tp), "must be >= 0");
   check.require(t.static_box_margin_fraction() >= 0.0 && t.static_box_margin_fraction() < 1.0,
                 at(t, "static_box_margin_fraction", tp), "must be in [0, 1)");
@@ -330,7 +332,8 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
 
   out.cost.state_weights = weights(t.state_weights(), out.cost.state_weights, check, at(t, "state_weights", tp));
   out.cost.input_weights = weights(t.input_weights(), out.cost.input_weights, check, at(t, "input_weights", tp));
-  for (double r : out.cost.input_weights) check.require(r > 0.0, at(t, "input_weights", tp), "R must be positive definite");
+  for (double r : out.cost.input_weights)
+    check.require(r > 0.0, at(t, "input_weights", tp), "R must be positive definite");
   out.cost.slack_weight = t.slack_weight();
   out.cost.terminal_input_weight_scale = t.terminal_input_weight_scale();
 
@@ -354,9 +357,15 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
   g.nf_circulation = t.nf_circulation();
   g.nf_boundary_circulation = t.nf_boundary_circulation();
   switch (t.nf_mode()) {
-    case WORST_CASE_OBSTACLE: g.nf_mode = control::NavigationFieldMode::kWorstCase; break;
-    case SUM_OVER_OBSTACLES: g.nf_mode = control::NavigationFieldMode::kSummed; break;
-    case COMMITTED_SIDE: g.nf_mode = control::NavigationFieldMode::kCommittedSide; break;
+    case WORST_CASE_OBSTACLE:
+      g.nf_mode = control::NavigationFieldMode::kWorstCase;
+      break;
+    case SUM_OVER_OBSTACLES:
+      g.nf_mode = control::NavigationFieldMode::kSummed;
+      break;
+    case COMMITTED_SIDE:
+      g.nf_mode = control::NavigationFieldMode::kCommittedSide;
+      break;
   }
   g.static_box_margin_fraction = t.static_box_margin_fraction();
   out.nmpc.horizon = t.horizon();
@@ -376,8 +385,7 @@ LoadedScenario parse_scenario(const std::string& text, const std::string& source
     const FieldPath path = mp + PathStep{targets_field, i};
     const Target& target = m.targets(i);
     check.require(target.has_time(), path, "time is missing");
-    check.require(target.time() >= last_time, at(target, "time", path),
-                  "targets must be in time order and times >= 0");
+    check.require(target.time() >= last_time, at(target, "time", path), "targets must be in time order and times >= 0");
     last_time = target.time();
     out.targets.push_back({target.time(), point2(target.r(), check, at(target, "r", path))});
   }
@@ -392,7 +400,8 @@ LoadedScenario load_scenario_file(const std::string& path) {
   if (std::filesystem::is_directory(path, error)) throw ScenarioError(path + ": is a directory, not a scenario file");
   const std::uintmax_t size = std::filesystem::file_size(path, error);
   if (!error && size > kMaxScenarioBytes) {
-    throw ScenarioError(path + ": " + std::to_string(size) + " bytes, over the cap of " + std::to_string(kMaxScenarioBytes));
+    throw ScenarioError(path + ": " + std::to_string(size) + " bytes, over the cap of " +
+                        std::to_string(kMaxScenarioBytes));
   }
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open scenario file");

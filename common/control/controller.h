@@ -18,13 +18,13 @@ const char* command_source_name(CommandSource source);
 
 // The branch of Algorithm 1 a step took.
 enum class Decision {
-  kInit,                   // k = 0 (lines 1-8)
-  kApplied,                // v(k) moved and its command applied (lines 24-29)
-  kHeld,                   // v(k) = v(k−1) because Δ⁺ ρ gave no motion (v at r, or Δ⁺ = 0); command applied
-  kStaticInadmissible,     // no v(k) ∈ V_δ within l̄ tries (lines 36-40)
-  kDynamicCheckFailed,     // Δ(ξᶜ(N|k+1), v(k)) < 0 (line 23 false, lines 30-35)
-  kSolverFailed,           // the NMPC did not solve (line 23 false, lines 30-35)
-  kUngoverned,             // NMPC without governor: v = r
+  kInit,                // k = 0 (lines 1-8)
+  kApplied,             // v(k) moved and its command applied (lines 24-29)
+  kHeld,                // v(k) = v(k−1) because Δ⁺ ρ gave no motion (v at r, or Δ⁺ = 0); command applied
+  kStaticInadmissible,  // no v(k) ∈ V_δ within l̄ tries (lines 36-40)
+  kDynamicCheckFailed,  // Δ(ξᶜ(N|k+1), v(k)) < 0 (line 23 false, lines 30-35)
+  kSolverFailed,        // the NMPC did not solve (line 23 false, lines 30-35)
+  kUngoverned,          // NMPC without governor: v = r
 };
 const char* decision_name(Decision decision);
 constexpr int kDecisionCount = 7;
@@ -40,8 +40,8 @@ struct StepRecord {
   Decision decision = Decision::kInit;
   std::string reason;
   CommandSource source = CommandSource::kInit;
-  int static_iterations = 0;   // l of lines 12-18
-  int solver_iterations = 0;   // SQP iterations (NMPC controllers)
+  int static_iterations = 0;  // l of lines 12-18
+  int solver_iterations = 0;  // SQP iterations (NMPC controllers)
   double governor_seconds = 0.0;
   double controller_seconds = 0.0;
 };
@@ -49,7 +49,7 @@ struct StepRecord {
 // What the first half of a step leaves: the NMPC request it makes, or, when it makes none, the command.
 template <class Model>
 struct StepStart {
-  std::optional<nmpc::NmpcRequest<Model>> request;  // to be answered through finish()
+  std::optional<nmpc::NmpcRequest<Model>> request;     // to be answered through finish()
   typename Model::Input input = Model::Input::Zero();  // the command, when there is no request
 };
 

@@ -29,7 +29,9 @@ class ErgPsc final : public Controller<Model> {
     steering_.reset();
   }
 
-  void set_known_region(const Eigen::Vector3d& centre, double radius) override { dsm_.set_known_region(centre, radius); }
+  void set_known_region(const Eigen::Vector3d& centre, double radius) override {
+    dsm_.set_known_region(centre, radius);
+  }
 
   Input step(int k, const State& x, const Eigen::Vector3d& r, StepRecord& record) override {
     using Clock = std::chrono::steady_clock;
@@ -43,7 +45,7 @@ class ErgPsc final : public Controller<Model> {
       record.source = CommandSource::kInit;
       record.reason = "v(0) = m_x^-1(x(0))";
     } else {
-      record.dsm = dsm_.evaluate(x, to_reference(v_));                        // line 10 (from x(k))
+      record.dsm = dsm_.evaluate(x, to_reference(v_));  // line 10 (from x(k))
       const double dsm_plus = std::max(record.dsm.value, 0.0);
       const ReferenceGuess guess = steering_.guess(v_, r, dsm_plus, kappa_);  // lines 11-18
       record.static_iterations = guess.iterations;
@@ -59,11 +61,11 @@ class ErgPsc final : public Controller<Model> {
         record.dsm_candidate = dsm_.evaluate(x, to_reference(guess.v));  // line 23 with N = 0
         record.candidate_evaluated = true;
         if (record.dsm_candidate.value >= 0.0) {
-          v_ = guess.v;                               // line 24
-          kappa_ = schedule_.grow(guess.kappa);       // line 29
+          v_ = guess.v;                          // line 24
+          kappa_ = schedule_.grow(guess.kappa);  // line 29
           record.decision = Decision::kApplied;
         } else {
-          kappa_ = schedule_.shrink(guess.kappa);     // line 35
+          kappa_ = schedule_.shrink(guess.kappa);  // line 35
           record.decision = Decision::kDynamicCheckFailed;
           record.reason = "candidate DSM < 0";
         }
@@ -79,7 +81,9 @@ class ErgPsc final : public Controller<Model> {
   }
 
  private:
-  Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
+  Reference to_reference(const Eigen::Vector3d& p) const {
+    return law_->model().continuous().reference_from_position(p);
+  }
 
   const TerminalLaw<Model>* law_;
   KappaSchedule schedule_;

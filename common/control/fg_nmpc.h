@@ -47,10 +47,19 @@ class FgNmpc final : public Controller<Model> {
   // `budget`: the NMPC deadline measured from the request (infinite by default: lockstep).
   FgNmpc(const TerminalLaw<Model>& law, const geometry::ObstacleMap& map, const GovernorTuning& tuning,
          nmpc::NmpcClient<Model>& client, int horizon, Clock::duration budget = Clock::duration::max())
-      : law_(&law), map_(&map), obstacle_margin_(tuning.obstacle_margin), schedule_(tuning), dsm_(law, map, tuning),
-        steering_(law.model(), map, tuning), client_(&client), horizon_(horizon), budget_(budget) {}
+      : law_(&law),
+        map_(&map),
+        obstacle_margin_(tuning.obstacle_margin),
+        schedule_(tuning),
+        dsm_(law, map, tuning),
+        steering_(law.model(), map, tuning),
+        client_(&client),
+        horizon_(horizon),
+        budget_(budget) {}
 
-  void set_known_region(const Eigen::Vector3d& centre, double radius) override { dsm_.set_known_region(centre, radius); }
+  void set_known_region(const Eigen::Vector3d& centre, double radius) override {
+    dsm_.set_known_region(centre, radius);
+  }
 
   // Degraded mode after `failures` consecutive solver failures (0: never, the paper's Algorithm 1).
   void enable_degraded_mode(int failures) { degraded_after_ = failures; }
@@ -86,15 +95,15 @@ class FgNmpc final : public Controller<Model> {
       first_ = false;
       p.branch = Branch::kInitial;
       p.v = v_;
-      const Reference v = to_reference(v_);                                   // line 3: v(0) = v(−1)
-      out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));    // line 4
+      const Reference v = to_reference(v_);                                // line 3: v(0) = v(−1)
+      out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));  // line 4
     } else if (degraded(x, record)) {
       p.branch = Branch::kDegraded;
       p.guess = steering_.guess(v_, r, record.dsm.value, kappa_);  // lines 11-18, Δ⁺ = Δ(x(k), v(k−1))
       record.static_iterations = p.guess.iterations;
       p.v = p.guess.admissible ? p.guess.v : v_;
       const Reference v = to_reference(p.v);
-      out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));    // warm-started as line 4
+      out.request = request(k, x, v, psc_rollout(*law_, x, v, horizon_));  // warm-started as line 4
     } else {
       p.branch = Branch::kNominal;
       record.dsm = dsm_.evaluate(trajectory_.states.back(), to_reference(v_));  // line 10: Δ(ξ(N|k), v(k−1))
@@ -104,18 +113,16 @@ class FgNmpc final : public Controller<Model> {
       kappa_ = p.guess.kappa;
       if (p.guess.admissible) {  // line 19
         p.v = p.guess.v;
-        out.request = request(k, x, to_reference(p.v), trajectory_);         // line 20
+        out.request = request(k, x, to_reference(p.v), trajectory_);  // line 20
       } else {
         record.decision = Decision::kStaticInadmissible;
         record.reason = "no v in V_delta after l_bar tries";
-        out.input = fall_back(x, record);                                    // lines 37-40
+        out.input = fall_back(x, record);  // lines 37-40
       }
     }
     p.asked = Clock::now();
-    if (out.request)
-      pending_ = std::move(p);
-    else
-      close(record, p, p.asked);
+    if (out.request) pending_ = std::move(p);
+    else close(record, p, p.asked);
     return out;
   }
 
@@ -129,9 +136,15 @@ class FgNmpc final : public Controller<Model> {
     psc_backup_ = false;
     Input u;
     switch (p.branch) {
-      case Branch::kInitial: u = finish_initial(p, reply, record); break;
-      case Branch::kNominal: u = finish_nominal(p, reply, record); break;
-      case Branch::kDegraded: u = finish_degraded(p, reply, record); break;
+      case Branch::kInitial:
+        u = finish_initial(p, reply, record);
+        break;
+      case Branch::kNominal:
+        u = finish_nominal(p, reply, record);
+        break;
+      case Branch::kDegraded:
+        u = finish_degraded(p, reply, record);
+        break;
     }
     close(record, p, resumed);
     return u;
@@ -141,7 +154,9 @@ class FgNmpc final : public Controller<Model> {
   const Trajectory<Model>* backup() const override { return pending_ || psc_backup_ ? nullptr : &trajectory_; }
 
  private:
-  Reference to_reference(const Eigen::Vector3d& p) const { return law_->model().continuous().reference_from_position(p); }
+  Reference to_reference(const Eigen::Vector3d& p) const {
+    return law_->model().continuous().reference_from_position(p);
+  }
 
   // Beyond the paper, with line 23: how far the NMPC's ξ (from x(k), its first interval flown now)
   // and the POSS candidate (flown on under the backup) stay inside X between their nodes (>= 0: inside).
@@ -190,7 +205,7 @@ class FgNmpc final : public Controller<Model> {
   // whether it passes: Δ(ξᶜ(N|k+1), v) >= 0 and inside X between the nodes (`between_nodes`: the margin).
   bool passes_line_23(const Trajectory<Model>& solution, const Reference& v, StepRecord& record,
                       Trajectory<Model>* candidate, double* between_nodes) const {
-    *candidate = poss(solution, *law_, v);                               // lines 21-22
+    *candidate = poss(solution, *law_, v);                              // lines 21-22
     record.dsm_candidate = dsm_.evaluate(candidate->states.back(), v);  // line 23
     record.candidate_evaluated = true;
     const bool inside = inside_between_nodes(solution, *candidate, between_nodes);
@@ -201,10 +216,10 @@ class FgNmpc final : public Controller<Model> {
   enum class Branch { kInitial, kNominal, kDegraded };
   struct Pending {
     Branch branch = Branch::kNominal;
-    State x = State::Zero();                     // x(k)
-    Eigen::Vector3d v = Eigen::Vector3d::Zero(); // the v(k) the NMPC was asked for
-    ReferenceGuess guess;                        // lines 12-18 (not at k = 0)
-    Clock::time_point started, asked;            // begin() entered; the request made
+    State x = State::Zero();                      // x(k)
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();  // the v(k) the NMPC was asked for
+    ReferenceGuess guess;                         // lines 12-18 (not at k = 0)
+    Clock::time_point started, asked;             // begin() entered; the request made
   };
 
   // Lines 5-8. The paper starts at rest (x(0) = m_x(v(0))), where the PSC rollout is safe and the
@@ -257,12 +272,12 @@ class FgNmpc final : public Controller<Model> {
       double between_nodes = 0.0;
       failures_ = 0;
       if (passes_line_23(reply.solution, v, record, &candidate, &between_nodes)) {
-        v_ = p.v;                                // line 25
-        trajectory_ = std::move(candidate);      // lines 27-28
-        kappa_ = schedule_.grow(kappa_);         // line 29
+        v_ = p.v;                            // line 25
+        trajectory_ = std::move(candidate);  // lines 27-28
+        kappa_ = schedule_.grow(kappa_);     // line 29
         record.decision = Decision::kApplied;
         record.source = CommandSource::kNmpc;
-        return reply.solution.inputs.front();    // line 26
+        return reply.solution.inputs.front();  // line 26
       }
       record.decision = Decision::kDynamicCheckFailed;
       record.reason = rejection(reply.solution, record, between_nodes);
@@ -341,7 +356,7 @@ class FgNmpc final : public Controller<Model> {
     psc_backup_ = true;
     const Reference v_applied = to_reference(v_);
     trajectory_ = psc_rollout(*law_, p.x, v_applied, horizon_);  // the backup the NMPC's return starts from
-    return (*law_)(p.x, v_applied);  // (29), saturated
+    return (*law_)(p.x, v_applied);                              // (29), saturated
   }
 
   // Lines 32 / 38: u = μ(0|k) + K(ξ(0|k) − x(k)), saturated to the input bounds.
@@ -373,10 +388,10 @@ class FgNmpc final : public Controller<Model> {
   Eigen::Vector3d v_ = Eigen::Vector3d::Zero();
   double kappa_ = 1.0;
   bool first_ = true;
-  int degraded_after_ = 0;  // 0: no degraded mode
-  int failures_ = 0;        // consecutive solver failures
-  Trajectory<Model> trajectory_;  // ξ(·|k), μ(·|k): the POSS backup
-  bool psc_backup_ = false;       // the last step ran in the degraded mode: trajectory_ is its warm start
+  int degraded_after_ = 0;          // 0: no degraded mode
+  int failures_ = 0;                // consecutive solver failures
+  Trajectory<Model> trajectory_;    // ξ(·|k), μ(·|k): the POSS backup
+  bool psc_backup_ = false;         // the last step ran in the degraded mode: trajectory_ is its warm start
   std::optional<Pending> pending_;  // between begin() and finish()
 };
 
@@ -452,7 +467,7 @@ class UngovernedNmpc final : public Controller<Model> {
   nmpc::NmpcClient<Model>* client_;
   int horizon_;
   bool first_ = true;
-  Trajectory<Model> plan_;  // the shifted previous solution: the warm start
+  Trajectory<Model> plan_;            // the shifted previous solution: the warm start
   std::optional<Reference> pending_;  // between begin() and finish(): the v = r asked for
 };
 

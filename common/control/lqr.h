@@ -24,8 +24,7 @@ double dare_relative_residual(const Eigen::Matrix<double, NX, NX>& a, const Eige
                               const Eigen::Matrix<double, NX, NX>& p) {
   const Eigen::Matrix<double, NU, NU> gram = r + b.transpose() * p * b;
   const Eigen::Matrix<double, NU, NX> bpa = b.transpose() * p * a;
-  const Eigen::Matrix<double, NX, NX> rhs =
-      a.transpose() * p * a - bpa.transpose() * gram.ldlt().solve(bpa) + q;
+  const Eigen::Matrix<double, NX, NX> rhs = a.transpose() * p * a - bpa.transpose() * gram.ldlt().solve(bpa) + q;
   return (rhs - p).norm() / std::max(1.0, p.norm());
 }
 

@@ -23,7 +23,7 @@ struct TimedTarget {
 // substeps at which any constraint was violated (by more than a round-off tolerance).
 struct SafetyTally {
   double min_clearance = std::numeric_limits<double>::infinity();
-  std::vector<double> state_abs_max;       // per state bound: max |x_i|
+  std::vector<double> state_abs_max;  // per state bound: max |x_i|
   Eigen::VectorXd input_min, input_max;
   long violations = 0;
   long input_violations = 0;

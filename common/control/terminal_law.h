@@ -27,12 +27,13 @@ class TerminalLaw {
   // weights Q and (scale · R) (Fig. 5 rescales R of the terminal law only).
   TerminalLaw(const Model& model, const CostTuning& cost, const Reference& v) : model_(&model) {
     if (static_cast<int>(cost.state_weights.size()) != NX || static_cast<int>(cost.input_weights.size()) != NU)
-      throw std::invalid_argument("cost weights: expected " + std::to_string(NX) + " state and " +
-                                  std::to_string(NU) + " input weights");
+      throw std::invalid_argument("cost weights: expected " + std::to_string(NX) + " state and " + std::to_string(NU) +
+                                  " input weights");
     StateMatrix q = StateMatrix::Zero();
     Eigen::Matrix<double, NU, NU> r = Eigen::Matrix<double, NU, NU>::Zero();
     for (int i = 0; i < NX; ++i) q(i, i) = cost.state_weights[static_cast<std::size_t>(i)];
-    for (int j = 0; j < NU; ++j) r(j, j) = cost.terminal_input_weight_scale * cost.input_weights[static_cast<std::size_t>(j)];
+    for (int j = 0; j < NU; ++j)
+      r(j, j) = cost.terminal_input_weight_scale * cost.input_weights[static_cast<std::size_t>(j)];
     StateMatrix a;
     Eigen::Matrix<double, NX, NU> b;
     const auto& plant = model.continuous();
@@ -89,7 +90,7 @@ Trajectory<Model> poss(const Trajectory<Model>& previous, const TerminalLaw<Mode
   Trajectory<Model> shifted;
   shifted.states.assign(previous.states.begin() + 1, previous.states.end());  // ξ(i|k) = ξ(i+1|k−1)
   shifted.inputs.assign(previous.inputs.begin() + 1, previous.inputs.end());  // μ(i|k) = μ(i+1|k−1)
-  const auto pad_input = law(previous.states.back(), v);                       // κ_PSC(ξ(N|k−1), v) (17)
+  const auto pad_input = law(previous.states.back(), v);                      // κ_PSC(ξ(N|k−1), v) (17)
   shifted.inputs.push_back(pad_input);
   shifted.states.push_back(law.model().step(previous.states.back(), pad_input));  // f_PS(ξ(N|k−1), v) (16)
   return shifted;

@@ -15,11 +15,11 @@ struct CostTuning {
   std::vector<double> state_weights{200, 200, 20, 0, 0, 0};  // Q = diag(...) of (28), (31)
   std::vector<double> input_weights{2, 20};                  // R = diag(...)
   double slack_weight = 1e6;                                 // Rs = 1e6 I
-  double terminal_input_weight_scale = 1.0;  // the terminal LQR uses (scale · R) (Fig. 5)
+  double terminal_input_weight_scale = 1.0;                  // the terminal LQR uses (scale · R) (Fig. 5)
 };
 
 struct GovernorTuning {
-  double sample_time = 0.05;  // Ts of the FG and its prediction step [s]
+  double sample_time = 0.05;   // Ts of the FG and its prediction step [s]
   int prediction_steps = 100;  // N_FG = M − N of (21)
   // sdist scale per constraint kind (21d), (21e) ("a large factor of 50").
   double input_margin_scale = 50.0;
@@ -39,8 +39,8 @@ struct GovernorTuning {
   double kappa_max = 1.0;      // κ̄
   int static_iterations = 5;   // l̄ (lines 12-18)
   // Navigation field (23)-(25).
-  double nf_smoothing = 0.01;  // η [m]
-  double nf_influence = 0.75;  // ζ [m]
+  double nf_smoothing = 0.01;      // η [m]
+  double nf_influence = 0.75;      // ζ [m]
   double nf_static_margin = 0.07;  // δ_o [m]: also the obstacle part of V_δ (4)
   double nf_circulation = 0.2;     // |α|; its sign is chosen per obstacle
   NavigationFieldMode nf_mode = NavigationFieldMode::kCommittedSide;

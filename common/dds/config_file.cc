@@ -42,7 +42,8 @@ void check_cyclone(const std::string& path, const tinyxml2::XMLElement* root) {
     throw ConfigFileError("Cyclone DDS config '" + path + "' " + why +
                           " (Cyclone would use its defaults: every interface and multicast)");
   };
-  if (std::strcmp(root->Name(), "CycloneDDS") != 0) refuse("has root <" + std::string(root->Name()) + ">, not <CycloneDDS>");
+  if (std::strcmp(root->Name(), "CycloneDDS") != 0)
+    refuse("has root <" + std::string(root->Name()) + ">, not <CycloneDDS>");
   const auto multicast = all(root, "AllowMulticast");
   if (multicast.empty()) refuse("does not set <AllowMulticast>false</AllowMulticast>");
   for (const auto* e : multicast)
@@ -97,10 +98,8 @@ void check_config_file(const std::string& path, Vendor vendor) {
     throw ConfigFileError(vendor_file + " '" + path + "' is not well-formed XML: " +
                           (document.ErrorStr() ? document.ErrorStr() : "no root element"));
   }
-  if (vendor == Vendor::kCycloneDds)
-    check_cyclone(path, document.RootElement());
-  else
-    check_fastdds(path, document.RootElement());
+  if (vendor == Vendor::kCycloneDds) check_cyclone(path, document.RootElement());
+  else check_fastdds(path, document.RootElement());
 }
 
 }  // namespace fg::dds

@@ -2,16 +2,16 @@
 
 #include "common/dds/config_file.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/file.h>
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace fg::dds {
 
@@ -200,7 +200,8 @@ std::string env_keystore_dir() {
 
 std::string default_keystore_dir() {
   if (const std::string dir = env_keystore_dir(); !dir.empty()) return dir;
-  if (const char* cache = std::getenv("XDG_CACHE_HOME"); cache && *cache) return std::string(cache) + "/fgnmpc/keystore";
+  if (const char* cache = std::getenv("XDG_CACHE_HOME"); cache && *cache)
+    return std::string(cache) + "/fgnmpc/keystore";
   if (const char* home = std::getenv("HOME"); home && *home) return std::string(home) + "/.cache/fgnmpc/keystore";
   return "";
 }
@@ -214,7 +215,8 @@ SecurityFiles identity_files(const std::string& dir, const std::string& name) {
   f.identity_certificate = (id / "cert.pem").string();
   f.private_key = (id / "key.pem").string();
   f.permissions = (id / "permissions.p7s").string();
-  for (const std::string* file : {&f.identity_ca, &f.governance, &f.identity_certificate, &f.private_key, &f.permissions})
+  for (const std::string* file :
+       {&f.identity_ca, &f.governance, &f.identity_certificate, &f.private_key, &f.permissions})
     if (!fs::is_regular_file(*file))
       throw ConfigFileError("keystore '" + dir + "': identity '" + name + "' lacks " + *file);
   return f;

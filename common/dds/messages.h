@@ -25,11 +25,23 @@ inline constexpr int kMaxVehicleId = 63;
 enum class CommandSource : std::int32_t { kInit, kNmpc, kFallback, kPsc, kFailsafe };
 inline constexpr std::int32_t kCommandSourceCount = 5;
 enum class Decision : std::int32_t {
-  kInit, kApplied, kHeld, kStaticInadmissible, kDynamicCheckFailed, kSolverFailed, kUngoverned
+  kInit,
+  kApplied,
+  kHeld,
+  kStaticInadmissible,
+  kDynamicCheckFailed,
+  kSolverFailed,
+  kUngoverned
 };
 inline constexpr std::int32_t kDecisionCount = 7;
 enum class SolverStatus : std::int32_t {
-  kConverged, kIterationLimit, kQpFailure, kLineSearchFailure, kNonFiniteInput, kDeadline, kRejected
+  kConverged,
+  kIterationLimit,
+  kQpFailure,
+  kLineSearchFailure,
+  kNonFiniteInput,
+  kDeadline,
+  kRejected
 };
 inline constexpr std::int32_t kSolverStatusCount = 7;
 enum class ShapeKind : std::int32_t { kSphere, kEllipsoid, kBox, kConvexPolytope };
@@ -165,14 +177,24 @@ struct SafetyStatus {
 };
 
 // The closed set of topic types; backends switch on it.
-enum class TypeId { kPlantState, kControlCommand, kTargetReference, kObstacleMap, kNmpcRequest,
-                    kNmpcSolution, kGovernorStatus, kSafetyStatus };
+enum class TypeId {
+  kPlantState,
+  kControlCommand,
+  kTargetReference,
+  kObstacleMap,
+  kNmpcRequest,
+  kNmpcSolution,
+  kGovernorStatus,
+  kSafetyStatus
+};
 
-template <class T> struct TypeTraits;
-#define FG_DDS_TYPE(T)                                                \
-  template <> struct TypeTraits<T> {                                  \
-    static constexpr TypeId id = TypeId::k##T;                        \
-    static constexpr const char* type_name = "fg::msg::" #T;          \
+template <class T>
+struct TypeTraits;
+#define FG_DDS_TYPE(T)                                       \
+  template <>                                                \
+  struct TypeTraits<T> {                                     \
+    static constexpr TypeId id = TypeId::k##T;               \
+    static constexpr const char* type_name = "fg::msg::" #T; \
   };
 FG_DDS_TYPE(PlantState)
 FG_DDS_TYPE(ControlCommand)

@@ -7,8 +7,10 @@ namespace fg::dds {
 
 const char* vendor_name(Vendor vendor) {
   switch (vendor) {
-    case Vendor::kCycloneDds: return "cyclonedds";
-    case Vendor::kFastDds: return "fastdds";
+    case Vendor::kCycloneDds:
+      return "cyclonedds";
+    case Vendor::kFastDds:
+      return "fastdds";
   }
   return "unknown";
 }
@@ -36,26 +38,40 @@ Vendor resolve_vendor(const std::string& flag_value) {
 
 const char* qos_profile_name(QosProfile profile) {
   switch (profile) {
-    case QosProfile::kState: return "state";
-    case QosProfile::kCommand: return "command";
-    case QosProfile::kLatched: return "latched";
-    case QosProfile::kRequestReply: return "request-reply";
-    case QosProfile::kStatus: return "status";
-    case QosProfile::kReliableLog: return "reliable-log";
+    case QosProfile::kState:
+      return "state";
+    case QosProfile::kCommand:
+      return "command";
+    case QosProfile::kLatched:
+      return "latched";
+    case QosProfile::kRequestReply:
+      return "request-reply";
+    case QosProfile::kStatus:
+      return "status";
+    case QosProfile::kReliableLog:
+      return "reliable-log";
   }
   return "unknown";
 }
 
 const char* type_name(TypeId id) {
   switch (id) {
-    case TypeId::kPlantState: return TypeTraits<PlantState>::type_name;
-    case TypeId::kControlCommand: return TypeTraits<ControlCommand>::type_name;
-    case TypeId::kTargetReference: return TypeTraits<TargetReference>::type_name;
-    case TypeId::kObstacleMap: return TypeTraits<ObstacleMap>::type_name;
-    case TypeId::kNmpcRequest: return TypeTraits<NmpcRequest>::type_name;
-    case TypeId::kNmpcSolution: return TypeTraits<NmpcSolution>::type_name;
-    case TypeId::kGovernorStatus: return TypeTraits<GovernorStatus>::type_name;
-    case TypeId::kSafetyStatus: return TypeTraits<SafetyStatus>::type_name;
+    case TypeId::kPlantState:
+      return TypeTraits<PlantState>::type_name;
+    case TypeId::kControlCommand:
+      return TypeTraits<ControlCommand>::type_name;
+    case TypeId::kTargetReference:
+      return TypeTraits<TargetReference>::type_name;
+    case TypeId::kObstacleMap:
+      return TypeTraits<ObstacleMap>::type_name;
+    case TypeId::kNmpcRequest:
+      return TypeTraits<NmpcRequest>::type_name;
+    case TypeId::kNmpcSolution:
+      return TypeTraits<NmpcSolution>::type_name;
+    case TypeId::kGovernorStatus:
+      return TypeTraits<GovernorStatus>::type_name;
+    case TypeId::kSafetyStatus:
+      return TypeTraits<SafetyStatus>::type_name;
   }
   return "unknown";
 }

@@ -19,11 +19,14 @@ std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config
   }
   if (config.security.enabled() && config.domain_id > kMaxSecureDomainId)
     throw DdsError("DDS domain id " + std::to_string(config.domain_id) + ": DDS Security covers domains 0.." +
-                   std::to_string(kMaxSecureDomainId) + " only (the governance's schema); take one of those, or run without security");
+                   std::to_string(kMaxSecureDomainId) +
+                   " only (the governance's schema); take one of those, or run without security");
   if (!config.config_file.empty()) check_config_file(config.config_file, config.vendor);
   switch (config.vendor) {
-    case Vendor::kCycloneDds: return detail::make_cyclonedds_participant(config);
-    case Vendor::kFastDds: return detail::make_fastdds_participant(config);
+    case Vendor::kCycloneDds:
+      return detail::make_cyclonedds_participant(config);
+    case Vendor::kFastDds:
+      return detail::make_fastdds_participant(config);
   }
   throw DdsError("unknown DDS vendor value " + std::to_string(static_cast<int>(config.vendor)));
 }

@@ -65,9 +65,9 @@ struct SecurityFiles {
   std::string identity_ca;           // the CA that signed every identity's certificate
   std::string identity_certificate;  // this participant's
   std::string private_key;
-  std::string permissions_ca;        // the CA that signed governance and permissions
-  std::string governance;            // signed governance.xml: what the domain protects
-  std::string permissions;           // signed permissions.xml: what this identity may publish and read
+  std::string permissions_ca;  // the CA that signed governance and permissions
+  std::string governance;      // signed governance.xml: what the domain protects
+  std::string permissions;     // signed permissions.xml: what this identity may publish and read
   bool enabled() const { return !identity_certificate.empty(); }
 };
 
@@ -98,20 +98,20 @@ struct WriterStatus {
 
 struct ReaderStatus {
   int matched_writers = 0;
-  int alive_writers = 0;                 // liveliness: writers currently alive
-  std::uint64_t received = 0;            // samples taken and accepted
-  std::uint64_t rejected = 0;            // samples taken and dropped by validation
-  std::uint64_t deadline_missed = 0;     // requested deadline missed
-  std::uint64_t liveliness_lost = 0;     // times a matched writer went not-alive
+  int alive_writers = 0;              // liveliness: writers currently alive
+  std::uint64_t received = 0;         // samples taken and accepted
+  std::uint64_t rejected = 0;         // samples taken and dropped by validation
+  std::uint64_t deadline_missed = 0;  // requested deadline missed
+  std::uint64_t liveliness_lost = 0;  // times a matched writer went not-alive
   std::uint64_t sample_lost = 0;
-  std::uint64_t other_run = 0;           // samples of another run (ParticipantConfig::run_id) dropped
-  std::string last_rejection;            // why the last rejected sample was dropped
+  std::uint64_t other_run = 0;  // samples of another run (ParticipantConfig::run_id) dropped
+  std::string last_rejection;   // why the last rejected sample was dropped
 };
 
 struct SampleInfo {
   std::int64_t source_timestamp_ns = 0;     // the writer's clock
   std::int64_t reception_timestamp_ns = 0;  // this process's system clock at arrival (Fast DDS) or at take (Cyclone)
-  std::string writer;                        // writer GUID, hex
+  std::string writer;                       // writer GUID, hex
 };
 
 namespace detail {
@@ -141,11 +141,15 @@ class Writer {
   explicit Writer(std::unique_ptr<detail::WriterBackend> backend) : backend_(std::move(backend)) {}
   void write(const T& message) { backend_->write(&message); }
   WriterStatus status() const { return backend_->status(); }
-  bool wait_for_readers(int count, std::chrono::nanoseconds timeout) { return backend_->wait_for_readers(count, timeout); }
+  bool wait_for_readers(int count, std::chrono::nanoseconds timeout) {
+    return backend_->wait_for_readers(count, timeout);
+  }
   // Until every matched reliable reader has acknowledged every sample written (true), or timeout
   // (false). Before a writer goes away: what a reader that fell behind has not got yet is still in
   // the writer's history, and goes with it.
-  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) { return backend_->wait_for_acknowledgments(timeout); }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) {
+    return backend_->wait_for_acknowledgments(timeout);
+  }
 
  private:
   std::unique_ptr<detail::WriterBackend> backend_;
@@ -169,7 +173,9 @@ class Reader {
     }
   }
   ReaderStatus status() const { return backend_->status(); }
-  bool wait_for_writers(int count, std::chrono::nanoseconds timeout) { return backend_->wait_for_writers(count, timeout); }
+  bool wait_for_writers(int count, std::chrono::nanoseconds timeout) {
+    return backend_->wait_for_writers(count, timeout);
+  }
 
  private:
   std::unique_ptr<detail::ReaderBackend> backend_;
@@ -210,7 +216,7 @@ struct DiscoveredEndpoint {
   std::string topic;
   std::string type_name;
   bool is_writer = false;
-  std::string guid;              // 32 hex digits
+  std::string guid;  // 32 hex digits
   std::string participant_guid_prefix;
   std::string participant_name;  // empty when its participant is not (yet) known
   std::string vendor;
@@ -218,7 +224,6 @@ struct DiscoveredEndpoint {
 
 // The vendor name of an RTPS vendor id (the GUID prefix's first two bytes).
 std::string rtps_vendor_name(std::uint8_t high, std::uint8_t low);
-
 
 struct ReaderOptions {
   ReaderOptions() = default;
@@ -272,10 +277,10 @@ class Participant {
   }
 
  protected:
-  virtual std::unique_ptr<detail::WriterBackend> make_writer(TypeId type, const std::string& topic,
-                                                             QosProfile profile, const QosOptions& options) = 0;
-  virtual std::unique_ptr<detail::ReaderBackend> make_reader(TypeId type, const std::string& topic,
-                                                             QosProfile profile, const QosOptions& options,
+  virtual std::unique_ptr<detail::WriterBackend> make_writer(TypeId type, const std::string& topic, QosProfile profile,
+                                                             const QosOptions& options) = 0;
+  virtual std::unique_ptr<detail::ReaderBackend> make_reader(TypeId type, const std::string& topic, QosProfile profile,
+                                                             const QosOptions& options,
                                                              const ReaderOptions& reader_options) = 0;
 };
 

@@ -35,8 +35,8 @@ QosPolicy profile_defaults(QosProfile profile) {
 
 void require_positive(const std::optional<std::chrono::nanoseconds>& value, const char* what) {
   if (value && value->count() <= 0) {
-    throw DdsError(std::string("QoS option ") + what + " must be positive, got " +
-                   std::to_string(value->count()) + " ns");
+    throw DdsError(std::string("QoS option ") + what + " must be positive, got " + std::to_string(value->count()) +
+                   " ns");
   }
 }
 

@@ -10,7 +10,8 @@ namespace fg::dds::detail {
 
 class StoppableCallback {
  public:
-  explicit StoppableCallback(std::function<void()> callback) : callback_(std::move(callback)), set_(callback_ != nullptr) {}
+  explicit StoppableCallback(std::function<void()> callback)
+      : callback_(std::move(callback)), set_(callback_ != nullptr) {}
   StoppableCallback(const StoppableCallback&) = delete;
   StoppableCallback& operator=(const StoppableCallback&) = delete;
 

@@ -114,12 +114,13 @@ void check_dims(Check& c, std::int32_t horizon, std::int32_t state_dim, std::int
 
 // Flat stage-major trajectories of N + 1 states and N inputs.
 void check_trajectories(Check& c, std::int32_t horizon, std::int32_t state_dim, std::int32_t input_dim,
-                        const std::vector<double>& states, const std::vector<double>& inputs,
-                        const char* states_field, const char* inputs_field) {
+                        const std::vector<double>& states, const std::vector<double>& inputs, const char* states_field,
+                        const char* inputs_field) {
   c.at_most(states.size(), bounds::kMaxTrajStates, states_field);
   c.at_most(inputs.size(), bounds::kMaxTrajInputs, inputs_field);
   if (!c.ok()) return;
-  c.size_is(states.size(), (static_cast<long long>(horizon) + 1) * state_dim, states_field, "(horizon + 1) * state_dim");
+  c.size_is(states.size(), (static_cast<long long>(horizon) + 1) * state_dim, states_field,
+            "(horizon + 1) * state_dim");
   c.size_is(inputs.size(), static_cast<long long>(horizon) * input_dim, inputs_field, "horizon * input_dim");
   c.all_finite(states, states_field);
   c.all_finite(inputs, inputs_field);
@@ -166,7 +167,8 @@ bool check_obstacle(Check& c, const Obstacle& o, const Field& field) {
                              " vertices, got " + std::to_string(o.vertices.size()));
       break;
   }
-  if (o.kind != ShapeKind::kConvexPolytope && !o.vertices.empty()) c.fail(vertices, "only a convex polytope has vertices");
+  if (o.kind != ShapeKind::kConvexPolytope && !o.vertices.empty())
+    c.fail(vertices, "only a convex polytope has vertices");
   return c.ok();
 }
 
@@ -231,7 +233,8 @@ bool validate(const ObstacleMap& msg, std::string* why) {
   c.all_finite(msg.sensed_at, Field("sensed_at"));
   c.at_most(msg.obstacles.size(), bounds::kMaxObstacles, "obstacles");
   const Field obstacles("obstacles");
-  for (std::size_t i = 0; i < msg.obstacles.size() && c.ok(); ++i) check_obstacle(c, msg.obstacles[i], Field(obstacles, i));
+  for (std::size_t i = 0; i < msg.obstacles.size() && c.ok(); ++i)
+    check_obstacle(c, msg.obstacles[i], Field(obstacles, i));
   return c.ok();
 }
 
@@ -303,8 +306,7 @@ bool validate(const SafetyStatus& msg, std::string* why) {
   c.non_negative(msg.seq, "seq");
   c.finite(msg.sim_time_s, "sim_time_s");
   c.not_nan(msg.min_clearance_m, "min_clearance_m");
-  if (msg.nearest_obstacle < -1)
-    c.fail("nearest_obstacle", "below -1 (" + std::to_string(msg.nearest_obstacle) + ")");
+  if (msg.nearest_obstacle < -1) c.fail("nearest_obstacle", "below -1 (" + std::to_string(msg.nearest_obstacle) + ")");
   return c.ok();
 }
 

@@ -32,11 +32,24 @@ bool validate(const GovernorStatus& msg, std::string* why);
 bool validate(const SafetyStatus& msg, std::string* why);
 
 // The enumerator count of each API enum.
-template <class E> struct EnumCount;
-template <> struct EnumCount<CommandSource> { static constexpr std::int32_t value = kCommandSourceCount; };
-template <> struct EnumCount<Decision> { static constexpr std::int32_t value = kDecisionCount; };
-template <> struct EnumCount<SolverStatus> { static constexpr std::int32_t value = kSolverStatusCount; };
-template <> struct EnumCount<ShapeKind> { static constexpr std::int32_t value = kShapeKindCount; };
+template <class E>
+struct EnumCount;
+template <>
+struct EnumCount<CommandSource> {
+  static constexpr std::int32_t value = kCommandSourceCount;
+};
+template <>
+struct EnumCount<Decision> {
+  static constexpr std::int32_t value = kDecisionCount;
+};
+template <>
+struct EnumCount<SolverStatus> {
+  static constexpr std::int32_t value = kSolverStatusCount;
+};
+template <>
+struct EnumCount<ShapeKind> {
+  static constexpr std::int32_t value = kShapeKindCount;
+};
 
 // A wire enum value (the raw integer a backend received) as the API enum; empty when it names no
 // enumerator. Backends convert through this, so an out-of-range value never becomes an enum silently.

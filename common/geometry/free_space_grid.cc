@@ -21,7 +21,8 @@ FreeSpaceGrid::FreeSpaceGrid(const ObstacleMap& map, const Eigen::Vector2d& lowe
     for (int column = 0; column < columns_; ++column) {
       const Eigen::Vector3d centre(lower.x() + (column + 0.5) * cell, lower.y() + (row + 0.5) * cell, 0.0);
       const bool open = map.size() == 0 || map.min_distance(centre) >= clearance;
-      free_[static_cast<std::size_t>(row) * static_cast<std::size_t>(columns_) + static_cast<std::size_t>(column)] = open;
+      free_[static_cast<std::size_t>(row) * static_cast<std::size_t>(columns_) + static_cast<std::size_t>(column)] =
+          open;
     }
 }
 
@@ -44,7 +45,8 @@ bool FreeSpaceGrid::free_at(const Eigen::Vector2d& p) const {
 
 std::optional<double> FreeSpaceGrid::path_length(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
   const auto start = index_of(a), goal = index_of(b);
-  if (!start || !goal || !free_[static_cast<std::size_t>(*start)] || !free_[static_cast<std::size_t>(*goal)]) return std::nullopt;
+  if (!start || !goal || !free_[static_cast<std::size_t>(*start)] || !free_[static_cast<std::size_t>(*goal)])
+    return std::nullopt;
   // Moves (dc, dr), and for each the cells besides the target that the move's segment crosses.
   struct Move {
     int dc, dr;
@@ -59,7 +61,8 @@ std::optional<double> FreeSpaceGrid::path_length(const Eigen::Vector2d& a, const
     }
   auto crossed_free = [&](int column, int row, const Move& m) {
     if (std::abs(m.dc) + std::abs(m.dr) == 1) return true;
-    if (std::abs(m.dc) == 1 && std::abs(m.dr) == 1) return free_cell(column + m.dc, row) && free_cell(column, row + m.dr);
+    if (std::abs(m.dc) == 1 && std::abs(m.dr) == 1)
+      return free_cell(column + m.dc, row) && free_cell(column, row + m.dr);
     // A knight's move crosses the two cells beside its long leg's midpoint.
     if (std::abs(m.dc) == 2) {
       const int step = m.dc / 2;

@@ -4,8 +4,8 @@
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/ellipsoid.h>
 #include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
 #include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
@@ -221,10 +221,14 @@ double box_signed_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& cent
 
 const char* shape_kind_name(ShapeKind kind) {
   switch (kind) {
-    case ShapeKind::kSphere: return "sphere";
-    case ShapeKind::kEllipsoid: return "ellipsoid";
-    case ShapeKind::kBox: return "box";
-    case ShapeKind::kConvexPolytope: return "convex polytope";
+    case ShapeKind::kSphere:
+      return "sphere";
+    case ShapeKind::kEllipsoid:
+      return "ellipsoid";
+    case ShapeKind::kBox:
+      return "box";
+    case ShapeKind::kConvexPolytope:
+      return "convex polytope";
   }
   return "unknown";
 }
@@ -286,10 +290,8 @@ void validate(const ObstacleSpec& spec) {
     case ShapeKind::kConvexPolytope:
       for (const auto& v : spec.vertices)
         if (!v.allFinite()) fail(spec.kind, "vertex is not finite: " + str(v));
-      if (is_planar_polygon(spec))
-        validate_polygon(spec);
-      else
-        validate_polytope(spec);
+      if (is_planar_polygon(spec)) validate_polygon(spec);
+      else validate_polytope(spec);
       return;
   }
   throw std::invalid_argument("ObstacleSpec: unknown shape kind");
@@ -312,7 +314,7 @@ struct ObstacleMap::Impl {
     ObstacleSpec spec;
     std::shared_ptr<const fcl::CollisionGeometryd> geometry;  // immutable, shared between copies
     fcl::Transform3d pose = fcl::Transform3d::Identity();     // its origin is inside the obstacle
-    std::vector<Plane> faces;            // polytopes only (world frame)
+    std::vector<Plane> faces;                                 // polytopes only (world frame)
     bool mirror_symmetric_in_z = false;  // a planar primitive: gradients at z = 0 stay in the plane
   };
   // Broadphase data of one obstacle: cheap lower bounds on its signed distance and its grid cells.

@@ -27,7 +27,7 @@ class SensedWorld {
   const Eigen::Vector3d& sensed_at() const { return sensed_at_; }
   double radius() const { return radius_; }
 
-  ObstacleMap known_map() const;             // the known obstacles, in the truth's order
+  ObstacleMap known_map() const;                 // the known obstacles, in the truth's order
   std::vector<std::uint32_t> known_ids() const;  // their indices in the truth
   int known_count() const;
 

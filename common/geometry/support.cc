@@ -35,7 +35,8 @@ Eigen::Vector3d support_point(const ObstacleSpec& spec, const Eigen::Vector3d& d
       for (int i = 0; i < 3; ++i) corner(i) = (local(i) > 0.0 ? 0.5 : local(i) < 0.0 ? -0.5 : 0.0) * spec.extent(i);
       return spec.center + rotation * corner;
     }
-    case ShapeKind::kConvexPolytope: break;
+    case ShapeKind::kConvexPolytope:
+      break;
   }
   return spec.center;
 }

@@ -11,15 +11,15 @@
 namespace fg::model {
 
 struct PlanarQuadrotorParameters {
-  double mass = 2.0;          // m [kg]
-  double inertia = 0.0417;    // J [kg m²]
-  double gravity = 9.81;      // g [m/s²]
-  double thrust_min = 0.0;    // T bounds [N] (27)
+  double mass = 2.0;        // m [kg]
+  double inertia = 0.0417;  // J [kg m²]
+  double gravity = 9.81;    // g [m/s²]
+  double thrust_min = 0.0;  // T bounds [N] (27)
   double thrust_max = 40.0;
-  double torque_min = -5.0;   // τ bounds [N m] (27)
+  double torque_min = -5.0;  // τ bounds [N m] (27)
   double torque_max = 5.0;
-  double lateral_speed_max = 3.0;  // |ẏ| <= ẏ_max [m/s] (27)
-  double collision_radius = 0.375; // R_UAV [m]
+  double lateral_speed_max = 3.0;   // |ẏ| <= ẏ_max [m/s] (27)
+  double collision_radius = 0.375;  // R_UAV [m]
 };
 
 // Throws std::invalid_argument naming the first bad parameter.

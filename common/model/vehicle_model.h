@@ -22,8 +22,8 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include <stdexcept>
-#include <utility>
 #include <string>
+#include <utility>
 
 namespace fg::model {
 
@@ -73,7 +73,8 @@ class DiscreteModel {
     using Outer = Eigen::AutoDiffScalar<Eigen::Matrix<Inner, kJoint, 1>>;
     auto variable = [](double value, int index) {
       Outer out(Inner(value, kJoint, index));
-      for (int k = 0; k < kJoint; ++k) out.derivatives()(k) = Inner(k == index ? 1.0 : 0.0, Eigen::Matrix<double, kJoint, 1>::Zero());
+      for (int k = 0; k < kJoint; ++k)
+        out.derivatives()(k) = Inner(k == index ? 1.0 : 0.0, Eigen::Matrix<double, kJoint, 1>::Zero());
       return out;
     };
     Eigen::Matrix<Outer, kStates, 1> xd;

@@ -35,8 +35,8 @@ constexpr double kReachTolerance = 0.05;  // [m] a target counts as reached with
 
 template <class Model>
 RunSummary summarize(const config::LoadedScenario& scenario, const control::SimulationResult<Model>& result,
-                     const Model& model, const geometry::ObstacleMap& truth, const std::string& controller,
-                     int horizon, const std::string& mode) {
+                     const Model& model, const geometry::ObstacleMap& truth, const std::string& controller, int horizon,
+                     const std::string& mode) {
   const auto& plant = model.continuous();
   RunSummary s;
   s.set_scenario(scenario.name);
@@ -91,7 +91,8 @@ RunSummary summarize(const config::LoadedScenario& scenario, const control::Simu
     for (const auto& step : result.steps) {
       if (step.t + 1e-9 < target.time || step.t + 1e-9 >= until) continue;
       const double error = (plant.reference_of_state(step.x) - r_star).norm();
-      if (error <= kReachTolerance && t->reached_at_s().has_null_value()) t->mutable_reached_at_s()->set_number_value(step.t);
+      if (error <= kReachTolerance && t->reached_at_s().has_null_value())
+        t->mutable_reached_at_s()->set_number_value(step.t);
       final_error = error;
     }
     t->set_final_error_m(final_error);
@@ -100,7 +101,8 @@ RunSummary summarize(const config::LoadedScenario& scenario, const control::Simu
   // (31): J = Σ ‖x_k − x̄_v(k)‖²_Q + ‖u_k − ū_v(k)‖²_R, and the same against the target r(k).
   double j_v = 0.0, j_r = 0.0;
   const auto& w = scenario.cost;
-  auto stage_cost = [&](const typename Model::State& x, const typename Model::Input& u, const typename Model::Reference& ref) {
+  auto stage_cost = [&](const typename Model::State& x, const typename Model::Input& u,
+                        const typename Model::Reference& ref) {
     const typename Model::State dx = x - plant.equilibrium_state(ref);
     const typename Model::Input du = u - plant.equilibrium_input(ref);
     double c = 0.0;
@@ -159,6 +161,5 @@ void write_trajectory_csv(const control::SimulationResult<Model>& result, const 
   out.flush();
   if (!out) throw std::runtime_error(path + ": write failed");
 }
-
 
 }  // namespace fg::record

@@ -30,13 +30,9 @@ static_assert(SHAPE_CONVEX_POLYTOPE == static_cast<int>(dds::ShapeKind::kConvexP
 
 using google::protobuf::RepeatedField;
 
-void copy_vector(const std::vector<double>& in, RepeatedField<double>* out) {
-  out->Assign(in.begin(), in.end());
-}
+void copy_vector(const std::vector<double>& in, RepeatedField<double>* out) { out->Assign(in.begin(), in.end()); }
 
-void copy_vector(const RepeatedField<double>& in, std::vector<double>* out) {
-  out->assign(in.begin(), in.end());
-}
+void copy_vector(const RepeatedField<double>& in, std::vector<double>* out) { out->assign(in.begin(), in.end()); }
 
 template <std::size_t N>
 void copy_array(const std::array<double, N>& in, RepeatedField<double>* out) {
@@ -110,15 +106,24 @@ void from_proto(const DsmParts& in, dds::DsmParts* out) {
 
 const char* payload_type_name(Sample::PayloadCase payload) {
   switch (payload) {
-    case Sample::kPlantState: return dds::TypeTraits<dds::PlantState>::type_name;
-    case Sample::kControlCommand: return dds::TypeTraits<dds::ControlCommand>::type_name;
-    case Sample::kTargetReference: return dds::TypeTraits<dds::TargetReference>::type_name;
-    case Sample::kObstacleMap: return dds::TypeTraits<dds::ObstacleMap>::type_name;
-    case Sample::kNmpcRequest: return dds::TypeTraits<dds::NmpcRequest>::type_name;
-    case Sample::kNmpcSolution: return dds::TypeTraits<dds::NmpcSolution>::type_name;
-    case Sample::kGovernorStatus: return dds::TypeTraits<dds::GovernorStatus>::type_name;
-    case Sample::kSafetyStatus: return dds::TypeTraits<dds::SafetyStatus>::type_name;
-    case Sample::PAYLOAD_NOT_SET: break;
+    case Sample::kPlantState:
+      return dds::TypeTraits<dds::PlantState>::type_name;
+    case Sample::kControlCommand:
+      return dds::TypeTraits<dds::ControlCommand>::type_name;
+    case Sample::kTargetReference:
+      return dds::TypeTraits<dds::TargetReference>::type_name;
+    case Sample::kObstacleMap:
+      return dds::TypeTraits<dds::ObstacleMap>::type_name;
+    case Sample::kNmpcRequest:
+      return dds::TypeTraits<dds::NmpcRequest>::type_name;
+    case Sample::kNmpcSolution:
+      return dds::TypeTraits<dds::NmpcSolution>::type_name;
+    case Sample::kGovernorStatus:
+      return dds::TypeTraits<dds::GovernorStatus>::type_name;
+    case Sample::kSafetyStatus:
+      return dds::TypeTraits<dds::SafetyStatus>::type_name;
+    case Sample::PAYLOAD_NOT_SET:
+      break;
   }
   return nullptr;
 }
@@ -137,7 +142,7 @@ std::string json_of(const google::protobuf::Message& message) {
 std::string framed(const google::protobuf::MessageLite& message) {
   std::string bytes;
   const std::string body = message.SerializeAsString();
-  for (std::uint64_t n = body.size(); ; n >>= 7) {
+  for (std::uint64_t n = body.size();; n >>= 7) {
     if (n < 0x80) {
       bytes.push_back(static_cast<char>(n));
       break;
@@ -295,7 +300,8 @@ void from_proto(const ObstacleMap& in, dds::ObstacleMap* out) {
     from_proto(in.obstacles(i), &out->obstacles[static_cast<std::size_t>(i)]);
   }
   out->sensing_radius = in.sensing_radius();
-  if (in.sensed_at_size() > 0) copy_array(in.sensed_at(), &out->sensed_at, "ObstacleMap.sensed_at");  // older records have none
+  if (in.sensed_at_size() > 0)
+    copy_array(in.sensed_at(), &out->sensed_at, "ObstacleMap.sensed_at");  // older records have none
 }
 
 void from_proto(const NmpcRequest& in, dds::NmpcRequest* out) {
@@ -365,10 +371,10 @@ void from_proto(const SafetyStatus& in, dds::SafetyStatus* out) {
   out->input_bound_violated = in.input_bound_violated();
 }
 
-#define FG_RECORD_SET_PAYLOAD(Type, field)                               \
-  void set_payload(const dds::Type& message, Sample* sample) {           \
-    sample->set_type_name(dds::TypeTraits<dds::Type>::type_name);        \
-    to_proto(message, sample->mutable_##field());                        \
+#define FG_RECORD_SET_PAYLOAD(Type, field)                        \
+  void set_payload(const dds::Type& message, Sample* sample) {    \
+    sample->set_type_name(dds::TypeTraits<dds::Type>::type_name); \
+    to_proto(message, sample->mutable_##field());                 \
   }
 FG_RECORD_SET_PAYLOAD(PlantState, plant_state)
 FG_RECORD_SET_PAYLOAD(ControlCommand, control_command)
@@ -382,15 +388,24 @@ FG_RECORD_SET_PAYLOAD(SafetyStatus, safety_status)
 
 dds::TypeId payload_type(const Sample& sample) {
   switch (sample.payload_case()) {
-    case Sample::kPlantState: return dds::TypeId::kPlantState;
-    case Sample::kControlCommand: return dds::TypeId::kControlCommand;
-    case Sample::kTargetReference: return dds::TypeId::kTargetReference;
-    case Sample::kObstacleMap: return dds::TypeId::kObstacleMap;
-    case Sample::kNmpcRequest: return dds::TypeId::kNmpcRequest;
-    case Sample::kNmpcSolution: return dds::TypeId::kNmpcSolution;
-    case Sample::kGovernorStatus: return dds::TypeId::kGovernorStatus;
-    case Sample::kSafetyStatus: return dds::TypeId::kSafetyStatus;
-    case Sample::PAYLOAD_NOT_SET: break;
+    case Sample::kPlantState:
+      return dds::TypeId::kPlantState;
+    case Sample::kControlCommand:
+      return dds::TypeId::kControlCommand;
+    case Sample::kTargetReference:
+      return dds::TypeId::kTargetReference;
+    case Sample::kObstacleMap:
+      return dds::TypeId::kObstacleMap;
+    case Sample::kNmpcRequest:
+      return dds::TypeId::kNmpcRequest;
+    case Sample::kNmpcSolution:
+      return dds::TypeId::kNmpcSolution;
+    case Sample::kGovernorStatus:
+      return dds::TypeId::kGovernorStatus;
+    case Sample::kSafetyStatus:
+      return dds::TypeId::kSafetyStatus;
+    case Sample::PAYLOAD_NOT_SET:
+      break;
   }
   throw RecordError("sample on topic '" + sample.topic() + "' has no payload");
 }
@@ -400,8 +415,8 @@ void check_sample(const Sample& sample) {
   const char* expected = payload_type_name(sample.payload_case());
   if (expected == nullptr) throw RecordError("sample on topic '" + sample.topic() + "' has no payload");
   if (sample.type_name() != expected) {
-    throw RecordError("sample on topic '" + sample.topic() + "' has type_name '" + sample.type_name() +
-                      "' but a " + expected + " payload");
+    throw RecordError("sample on topic '" + sample.topic() + "' has type_name '" + sample.type_name() + "' but a " +
+                      expected + " payload");
   }
 }
 
@@ -432,8 +447,9 @@ std::string to_line(const Sample& sample) {
 RecordWriter::RecordWriter(const std::string& path, RecordHeader header) : path_(path), header_(std::move(header)) {
   header_.set_format_version(kRecordFormatVersion);
   if (header_.created_unix_ns() == 0) {
-    header_.set_created_unix_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                    std::chrono::system_clock::now().time_since_epoch()).count());
+    header_.set_created_unix_ns(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count());
   }
   if (header_.fgnmpc_version().empty()) header_.set_fgnmpc_version(FGNMPC_VERSION);
 
@@ -524,8 +540,8 @@ RecordReader::RecordReader(const std::string& path) : path_(path) {
   std::string bytes;
   std::uint64_t entry_offset = 0;
   if (read_entry(&bytes, &entry_offset) != EntryResult::kEntry) {
-    throw RecordError("record " + path_ + " has no complete header (the file ends at byte " +
-                      std::to_string(offset_) + ")");
+    throw RecordError("record " + path_ + " has no complete header (the file ends at byte " + std::to_string(offset_) +
+                      ")");
   }
   if (!header_.ParseFromString(bytes)) fail_corrupt(entry_offset, "the header does not parse");
   if (header_.format_version() != kRecordFormatVersion) {

@@ -100,8 +100,8 @@ class RecordWriter {
   RecordWriter& operator=(const RecordWriter&) = delete;
 
   template <class T>
-  void append(const T& message, const std::string& topic, std::int64_t receive_time_ns,
-              std::int64_t source_time_ns, const std::string& writer) {
+  void append(const T& message, const std::string& topic, std::int64_t receive_time_ns, std::int64_t source_time_ns,
+              const std::string& writer) {
     append(make_sample(message, topic, receive_time_ns, source_time_ns, writer));
   }
   void append(const Sample& sample);

@@ -22,20 +22,28 @@ Eigen::Matrix<double, N, 1> fixed_from(const std::vector<double>& values, const 
 
 geometry::ShapeKind kind_from(dds::ShapeKind kind) {
   switch (kind) {
-    case dds::ShapeKind::kSphere: return geometry::ShapeKind::kSphere;
-    case dds::ShapeKind::kEllipsoid: return geometry::ShapeKind::kEllipsoid;
-    case dds::ShapeKind::kBox: return geometry::ShapeKind::kBox;
-    case dds::ShapeKind::kConvexPolytope: return geometry::ShapeKind::kConvexPolytope;
+    case dds::ShapeKind::kSphere:
+      return geometry::ShapeKind::kSphere;
+    case dds::ShapeKind::kEllipsoid:
+      return geometry::ShapeKind::kEllipsoid;
+    case dds::ShapeKind::kBox:
+      return geometry::ShapeKind::kBox;
+    case dds::ShapeKind::kConvexPolytope:
+      return geometry::ShapeKind::kConvexPolytope;
   }
   throw ConversionError("obstacle: unknown shape kind " + std::to_string(static_cast<int>(kind)));
 }
 
 dds::ShapeKind to_kind(geometry::ShapeKind kind) {
   switch (kind) {
-    case geometry::ShapeKind::kSphere: return dds::ShapeKind::kSphere;
-    case geometry::ShapeKind::kEllipsoid: return dds::ShapeKind::kEllipsoid;
-    case geometry::ShapeKind::kBox: return dds::ShapeKind::kBox;
-    case geometry::ShapeKind::kConvexPolytope: return dds::ShapeKind::kConvexPolytope;
+    case geometry::ShapeKind::kSphere:
+      return dds::ShapeKind::kSphere;
+    case geometry::ShapeKind::kEllipsoid:
+      return dds::ShapeKind::kEllipsoid;
+    case geometry::ShapeKind::kBox:
+      return dds::ShapeKind::kBox;
+    case geometry::ShapeKind::kConvexPolytope:
+      return dds::ShapeKind::kConvexPolytope;
   }
   return dds::ShapeKind::kSphere;
 }
@@ -123,8 +131,8 @@ geometry::ObstacleMap map_from(const dds::ObstacleMap& message) {
     try {
       specs.push_back(spec_from(message.obstacles[i]));
     } catch (const std::invalid_argument& e) {
-      throw ConversionError("obstacle map v" + std::to_string(message.version) + ": obstacle " +
-                            std::to_string(i) + " (id " + std::to_string(message.obstacles[i].id) + "): " + e.what());
+      throw ConversionError("obstacle map v" + std::to_string(message.version) + ": obstacle " + std::to_string(i) +
+                            " (id " + std::to_string(message.obstacles[i].id) + "): " + e.what());
     }
   }
   try {
@@ -154,8 +162,8 @@ dds::NmpcRequest to_message(const Request& request, const std::string& vehicle_i
 Request request_from(const dds::NmpcRequest& m) {
   if (m.state_dim != Model::kStates || m.input_dim != Model::kInputs)
     throw ConversionError("nmpc request: dimensions " + std::to_string(m.state_dim) + "x" +
-                          std::to_string(m.input_dim) + " do not match the model's " +
-                          std::to_string(Model::kStates) + "x" + std::to_string(Model::kInputs));
+                          std::to_string(m.input_dim) + " do not match the model's " + std::to_string(Model::kStates) +
+                          "x" + std::to_string(Model::kInputs));
   Request r;
   r.seq = m.seq;
   r.x = state_from(m.x, "nmpc request x");
@@ -167,12 +175,18 @@ Request request_from(const dds::NmpcRequest& m) {
 dds::SolverStatus to_message(control::nmpc::SqpStatus status) {
   using S = control::nmpc::SqpStatus;
   switch (status) {
-    case S::kConverged: return dds::SolverStatus::kConverged;
-    case S::kIterationLimit: return dds::SolverStatus::kIterationLimit;
-    case S::kQpFailure: return dds::SolverStatus::kQpFailure;
-    case S::kLineSearchFailure: return dds::SolverStatus::kLineSearchFailure;
-    case S::kNonFiniteInput: return dds::SolverStatus::kNonFiniteInput;
-    case S::kDeadline: return dds::SolverStatus::kDeadline;
+    case S::kConverged:
+      return dds::SolverStatus::kConverged;
+    case S::kIterationLimit:
+      return dds::SolverStatus::kIterationLimit;
+    case S::kQpFailure:
+      return dds::SolverStatus::kQpFailure;
+    case S::kLineSearchFailure:
+      return dds::SolverStatus::kLineSearchFailure;
+    case S::kNonFiniteInput:
+      return dds::SolverStatus::kNonFiniteInput;
+    case S::kDeadline:
+      return dds::SolverStatus::kDeadline;
   }
   return dds::SolverStatus::kRejected;
 }
@@ -181,13 +195,19 @@ namespace {
 control::nmpc::SqpStatus status_from(dds::SolverStatus status) {
   using S = control::nmpc::SqpStatus;
   switch (status) {
-    case dds::SolverStatus::kConverged: return S::kConverged;
-    case dds::SolverStatus::kIterationLimit: return S::kIterationLimit;
-    case dds::SolverStatus::kQpFailure: return S::kQpFailure;
-    case dds::SolverStatus::kLineSearchFailure: return S::kLineSearchFailure;
-    case dds::SolverStatus::kDeadline: return S::kDeadline;
+    case dds::SolverStatus::kConverged:
+      return S::kConverged;
+    case dds::SolverStatus::kIterationLimit:
+      return S::kIterationLimit;
+    case dds::SolverStatus::kQpFailure:
+      return S::kQpFailure;
+    case dds::SolverStatus::kLineSearchFailure:
+      return S::kLineSearchFailure;
+    case dds::SolverStatus::kDeadline:
+      return S::kDeadline;
     case dds::SolverStatus::kNonFiniteInput:
-    case dds::SolverStatus::kRejected: return S::kNonFiniteInput;
+    case dds::SolverStatus::kRejected:
+      return S::kNonFiniteInput;
   }
   return S::kNonFiniteInput;
 }
@@ -233,22 +253,32 @@ Reply reply_from(const dds::NmpcSolution& m, int horizon) {
 
 dds::CommandSource to_message(control::CommandSource source) {
   switch (source) {
-    case control::CommandSource::kInit: return dds::CommandSource::kInit;
-    case control::CommandSource::kNmpc: return dds::CommandSource::kNmpc;
-    case control::CommandSource::kFallback: return dds::CommandSource::kFallback;
-    case control::CommandSource::kPsc: return dds::CommandSource::kPsc;
-    case control::CommandSource::kFailsafe: return dds::CommandSource::kFailsafe;
+    case control::CommandSource::kInit:
+      return dds::CommandSource::kInit;
+    case control::CommandSource::kNmpc:
+      return dds::CommandSource::kNmpc;
+    case control::CommandSource::kFallback:
+      return dds::CommandSource::kFallback;
+    case control::CommandSource::kPsc:
+      return dds::CommandSource::kPsc;
+    case control::CommandSource::kFailsafe:
+      return dds::CommandSource::kFailsafe;
   }
   return dds::CommandSource::kInit;
 }
 
 control::CommandSource source_from(dds::CommandSource source) {
   switch (source) {
-    case dds::CommandSource::kInit: return control::CommandSource::kInit;
-    case dds::CommandSource::kNmpc: return control::CommandSource::kNmpc;
-    case dds::CommandSource::kFallback: return control::CommandSource::kFallback;
-    case dds::CommandSource::kPsc: return control::CommandSource::kPsc;
-    case dds::CommandSource::kFailsafe: return control::CommandSource::kFailsafe;
+    case dds::CommandSource::kInit:
+      return control::CommandSource::kInit;
+    case dds::CommandSource::kNmpc:
+      return control::CommandSource::kNmpc;
+    case dds::CommandSource::kFallback:
+      return control::CommandSource::kFallback;
+    case dds::CommandSource::kPsc:
+      return control::CommandSource::kPsc;
+    case dds::CommandSource::kFailsafe:
+      return control::CommandSource::kFailsafe;
   }
   return control::CommandSource::kInit;
 }

@@ -21,9 +21,12 @@ Model::Input ActuatorLimits::apply(std::int64_t seq, const Model::Input& u) {
 
 const char* PlantFailsafe::name() const {
   switch (kind_) {
-    case Failsafe::kBackup: return "backup";
-    case Failsafe::kHover: return "hover";
-    case Failsafe::kHold: return "hold";
+    case Failsafe::kBackup:
+      return "backup";
+    case Failsafe::kHover:
+      return "hover";
+    case Failsafe::kHold:
+      return "hold";
   }
   return "backup";
 }
@@ -40,7 +43,8 @@ void PlantFailsafe::commanded(const dds::ControlCommand& command) {
   try {
     backup_ = unflatten(command.backup_states, command.backup_inputs, static_cast<int>(steps));
   } catch (const ConversionError& e) {
-    if (++unusable_backups_ == 1) FG_LOG_WARN("command %lld: backup dropped: %s", static_cast<long long>(command.seq), e.what());
+    if (++unusable_backups_ == 1)
+      FG_LOG_WARN("command %lld: backup dropped: %s", static_cast<long long>(command.seq), e.what());
   }
 }
 
@@ -65,8 +69,9 @@ Model::Input PlantFailsafe::input(int k, const Model::Input& last) {
     hover_at_ = plant_->reference_of_state(*x_);
     if (flies_backup) {
       const std::int64_t left = backup_ ? std::max<std::int64_t>(0, backup_->horizon() - (k - first_)) : 0;
-      FG_LOG_WARN("failsafe from step %d: the governor's backup (%lld more steps), then the PSC toward v = [%.3f, %.3f]",
-                  k, static_cast<long long>(left), (*v_)(0), (*v_)(1));
+      FG_LOG_WARN(
+          "failsafe from step %d: the governor's backup (%lld more steps), then the PSC toward v = [%.3f, %.3f]", k,
+          static_cast<long long>(left), (*v_)(0), (*v_)(1));
     } else {
       FG_LOG_WARN("failsafe from step %d: %s at [%.3f, %.3f]", k,
                   kind_ == Failsafe::kHold ? "the last command held" : "PSC hover", (*hover_at_)(0), (*hover_at_)(1));

@@ -61,9 +61,9 @@ class PlantFailsafe {
   const model::PlanarQuadrotor* plant_;
   const control::TerminalLaw<Model>* psc_;
   const Model::State* x_;
-  std::optional<Trajectory> backup_;     // the last command's: states[0] is the prediction of step first_
-  std::int64_t first_ = 0;               // the step the backup begins at
-  std::optional<Model::Reference> v_;    // the last command's v
+  std::optional<Trajectory> backup_;   // the last command's: states[0] is the prediction of step first_
+  std::int64_t first_ = 0;             // the step the backup begins at
+  std::optional<Model::Reference> v_;  // the last command's v
   std::optional<Model::Reference> hover_at_;
   bool on_ = false;
   std::uint64_t unusable_backups_ = 0;

@@ -51,7 +51,8 @@ void RunAssembler::add(const record::Sample& sample) {
       status_writers_[m.seq] = sample.writer().substr(0, kParticipantPrefixDigits);
       break;
     }
-    default: break;
+    default:
+      break;
   }
 }
 

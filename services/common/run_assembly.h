@@ -56,8 +56,8 @@ class RunAssembler {
   std::int64_t steps_ = 0;
   std::uint64_t foreign_states_ = 0;
   std::map<std::int64_t, dds::PlantState> states_;
-  std::map<std::int64_t, Stamped> state_times_;  // the first of a repeated state
-  std::set<std::int64_t> repeated_states_;        // written again: the plant asked again for their command
+  std::map<std::int64_t, Stamped> state_times_;           // the first of a repeated state
+  std::set<std::int64_t> repeated_states_;                // written again: the plant asked again for their command
   std::map<std::int64_t, dds::ControlCommand> commands_;  // the first of each step
   // Every command of each step with its writer's participant (GUID prefix), and the participant
   // that wrote each step's governor status: the last step's command is the governor's, not the

@@ -3,6 +3,7 @@
 #include "common/dds/config_file.h"
 #include "common/dds/keystore.h"
 
+#include <sched.h>
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -17,7 +18,6 @@
 #include <map>
 #include <set>
 #include <thread>
-#include <sched.h>
 
 namespace fg::services {
 namespace {
@@ -34,8 +34,9 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 bool enter_fifo_class(int priority) {
   if (priority == 0) return false;
   if (priority < sched_get_priority_min(SCHED_FIFO) || priority > sched_get_priority_max(SCHED_FIFO))
-    throw cli::UsageError("--rt-priority: must be 0 (the class the service was started in) or a SCHED_FIFO priority 1..99, not " +
-                          std::to_string(priority));
+    throw cli::UsageError(
+        "--rt-priority: must be 0 (the class the service was started in) or a SCHED_FIFO priority 1..99, not " +
+        std::to_string(priority));
   struct sched_param param {};
   param.sched_priority = priority;
   if (sched_setscheduler(0, SCHED_FIFO, &param) == 0) return true;
@@ -73,10 +74,14 @@ std::vector<std::string> leave_fifo_class(const std::vector<std::string>& names,
 
 const char* level_name(LogLevel level) {
   switch (level) {
-    case LogLevel::kError: return "error";
-    case LogLevel::kWarn: return "warn";
-    case LogLevel::kInfo: return "info";
-    case LogLevel::kDebug: return "debug";
+    case LogLevel::kError:
+      return "error";
+    case LogLevel::kWarn:
+      return "warn";
+    case LogLevel::kInfo:
+      return "info";
+    case LogLevel::kDebug:
+      return "debug";
   }
   return "?";
 }
@@ -126,17 +131,29 @@ void install_stop_handlers() {
 }
 
 std::vector<cli::OptionSpec> standard_options() {
-  return {{"scenario", "FILE", "scenario file (protobuf text format)", ""},
-          {"domain", "ID", "DDS domain id (0..232)", "0"},
-          {"dds-vendor", "NAME", "cyclonedds | fastdds (default: $FG_DDS_VENDOR, else cyclonedds)", ""},
-          {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
-          {"vehicle", "ID", "vehicle id (the key of every topic)", kDefaultVehicleId},
-          {"run-id", "HEX", "the run's identity (1..16 hex digits; fgctl run passes its own): stamped on every sample written, samples of another run dropped and counted; 0: none, samples of any run taken", "0"},
-          {"keystore", "DIR", "DDS Security: the keystore (fgctl security create-keystore) whose identity the service takes (default: $FG_KEYSTORE)", ""},
-          {"identity", "NAME", "the keystore's identity to take (default: the service's name)", ""},
-          {"insecure", "", "no DDS Security, said once at start (without --keystore and $FG_KEYSTORE, the service warns that it runs so)", ""},
-          {"log-level", "LEVEL", "error | warn | info | debug", "info"},
-          {"rt-priority", "P", "run the service in SCHED_FIFO at priority P (1..99), all but the DDS vendor's housekeeping threads; 0: the class it was started in", "0"}};
+  return {
+      {"scenario", "FILE", "scenario file (protobuf text format)", ""},
+      {"domain", "ID", "DDS domain id (0..232)", "0"},
+      {"dds-vendor", "NAME", "cyclonedds | fastdds (default: $FG_DDS_VENDOR, else cyclonedds)", ""},
+      {"dds-config", "FILE", "vendor XML config (default: built-in loopback only, no multicast)", ""},
+      {"vehicle", "ID", "vehicle id (the key of every topic)", kDefaultVehicleId},
+      {"run-id", "HEX",
+       "the run's identity (1..16 hex digits; fgctl run passes its own): stamped on every sample written, samples of "
+       "another run dropped and counted; 0: none, samples of any run taken",
+       "0"},
+      {"keystore", "DIR",
+       "DDS Security: the keystore (fgctl security create-keystore) whose identity the service takes (default: "
+       "$FG_KEYSTORE)",
+       ""},
+      {"identity", "NAME", "the keystore's identity to take (default: the service's name)", ""},
+      {"insecure", "",
+       "no DDS Security, said once at start (without --keystore and $FG_KEYSTORE, the service warns that it runs so)",
+       ""},
+      {"log-level", "LEVEL", "error | warn | info | debug", "info"},
+      {"rt-priority", "P",
+       "run the service in SCHED_FIFO at priority P (1..99), all but the DDS vendor's housekeeping threads; 0: the "
+       "class it was started in",
+       "0"}};
 }
 
 dds::QosOptions writer_options() {
@@ -207,13 +224,16 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
   c.run_id = *run_id;
   const std::string keystore = args.has("keystore") ? args.get("keystore") : dds::env_keystore_dir();
   if (args.has("insecure") && args.has("keystore")) throw cli::UsageError("--insecure and --keystore: choose one");
-  if (args.has("identity") && keystore.empty()) throw cli::UsageError("--identity needs --keystore DIR (or $FG_KEYSTORE)");
+  if (args.has("identity") && keystore.empty())
+    throw cli::UsageError("--identity needs --keystore DIR (or $FG_KEYSTORE)");
   if (!args.has("insecure") && !keystore.empty())
     pc.security = dds::identity_files(keystore, args.has("identity") ? args.get("identity") : service);
   else if (!args.has("insecure"))
-    FG_LOG_WARN("no DDS Security (no --keystore, $FG_KEYSTORE unset): any participant on domain %d may write this service's topics; "
-                "--insecure says this is meant",
-                pc.domain_id);
+    FG_LOG_WARN(
+        "no DDS Security (no --keystore, $FG_KEYSTORE unset): any participant on domain %d may write this service's "
+        "topics; "
+        "--insecure says this is meant",
+        pc.domain_id);
   c.participant = dds::Participant::create(pc);
   if (in_fifo) {
     const std::vector<std::string> housekeeping = c.participant->housekeeping_threads();
@@ -222,14 +242,15 @@ ServiceContext make_context(const cli::Args& args, const std::string& service) {
       for (const auto& name : names) text += (text.empty() ? "" : ", ") + name;
       return text.empty() ? std::string("none named") : text;
     };
-    FG_LOG_INFO("SCHED_FIFO at priority %d; the DDS vendor's housekeeping threads (%s) in the normal class", rt_priority,
-                listed(housekeeping).c_str());
+    FG_LOG_INFO("SCHED_FIFO at priority %d; the DDS vendor's housekeeping threads (%s) in the normal class",
+                rt_priority, listed(housekeeping).c_str());
     if (const auto unseen = leave_fifo_class(housekeeping, std::chrono::seconds(1)); !unseen.empty())
       FG_LOG_WARN("housekeeping threads not found within 1 s, or not moved: %s", listed(unseen).c_str());
   }
-  FG_LOG_INFO("scenario %s, domain %d, vendor %s, vehicle %s, run %s, %s", c.scenario.name.c_str(), pc.domain_id,
-              dds::vendor_name(pc.vendor), c.vehicle_id.c_str(), dds::run_id_text(pc.run_id).c_str(),
-              pc.security.enabled() ? ("DDS Security as " + pc.security.identity_certificate).c_str() : "no DDS Security");
+  FG_LOG_INFO(
+      "scenario %s, domain %d, vendor %s, vehicle %s, run %s, %s", c.scenario.name.c_str(), pc.domain_id,
+      dds::vendor_name(pc.vendor), c.vehicle_id.c_str(), dds::run_id_text(pc.run_id).c_str(),
+      pc.security.enabled() ? ("DDS Security as " + pc.security.identity_certificate).c_str() : "no DDS Security");
   return c;
 }
 

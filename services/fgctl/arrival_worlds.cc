@@ -18,12 +18,12 @@
 namespace fg::fgctl {
 namespace {
 
-constexpr double kField = 10.0;        // the field is [0, 10] × [0, 10] m
-constexpr double kGridCell = 0.05;     // [m], for reachability and the shortest way
-constexpr double kGridBorder = 2.0;    // the grid reaches this far beyond the field [m]
-constexpr double kSpareGap = 0.15;     // Assumption 6 worlds: gaps at least the vehicle's width + margins + this [m]
+constexpr double kField = 10.0;      // the field is [0, 10] × [0, 10] m
+constexpr double kGridCell = 0.05;   // [m], for reachability and the shortest way
+constexpr double kGridBorder = 2.0;  // the grid reaches this far beyond the field [m]
+constexpr double kSpareGap = 0.15;   // Assumption 6 worlds: gaps at least the vehicle's width + margins + this [m]
 constexpr double kDenseSpareGap = 0.05;
-constexpr double kMinLeg = 3.0;        // a target is at least this far (along the free space) from the one before [m]
+constexpr double kMinLeg = 3.0;  // a target is at least this far (along the free space) from the one before [m]
 constexpr int kTargets = 3;
 constexpr double kSettleSeconds = 6.0;  // per target, beyond the shortest way flown at the speed limit, tripled
 
@@ -61,11 +61,13 @@ std::vector<Eigen::Vector3d> boundary_points(const geometry::ObstacleSpec& spec,
     case geometry::ShapeKind::kBox: {
       const double w = 0.5 * spec.extent.x(), h = 0.5 * spec.extent.y();
       const std::vector<Eigen::Vector3d> corners{{-w, -h, 0}, {w, -h, 0}, {w, h, 0}, {-w, h, 0}};
-      for (int i = 0; i < 4; ++i) edge(spec.center + rotation * corners[i], spec.center + rotation * corners[(i + 1) % 4]);
+      for (int i = 0; i < 4; ++i)
+        edge(spec.center + rotation * corners[i], spec.center + rotation * corners[(i + 1) % 4]);
       break;
     }
     case geometry::ShapeKind::kConvexPolytope:
-      for (std::size_t i = 0; i < spec.vertices.size(); ++i) edge(spec.vertices[i], spec.vertices[(i + 1) % spec.vertices.size()]);
+      for (std::size_t i = 0; i < spec.vertices.size(); ++i)
+        edge(spec.vertices[i], spec.vertices[(i + 1) % spec.vertices.size()]);
       break;
   }
   return points;
@@ -97,8 +99,8 @@ class Generator {
   }
   Shape ellipse(const Eigen::Vector2d& c, const Eigen::Vector2d& axes, double angle) {
     return {geometry::ObstacleSpec::ellipse(c, axes, angle), "ellipse { center: [" + num(c.x()) + ", " + num(c.y()) +
-                                                                 "] semi_axes: [" + num(axes.x()) + ", " + num(axes.y()) +
-                                                                 "] angle: " + num(angle) + " }"};
+                                                                 "] semi_axes: [" + num(axes.x()) + ", " +
+                                                                 num(axes.y()) + "] angle: " + num(angle) + " }"};
   }
   Shape box(const Eigen::Vector2d& c, const Eigen::Vector2d& size, double angle) {
     return {geometry::ObstacleSpec::rectangle(c, size, angle), "box { center: [" + num(c.x()) + ", " + num(c.y()) +
@@ -124,10 +126,14 @@ class Generator {
   Shape random_shape(WorldKind kind, const Eigen::Vector2d& c) {
     const double angle = uniform(0.0, M_PI);
     switch (kind) {
-      case WorldKind::kCircles: return circle(c, uniform(0.3, 0.9));
-      case WorldKind::kEllipses: return ellipse(c, {uniform(0.2, 0.5), uniform(0.6, 1.6)}, angle);
-      case WorldKind::kBoxes: return box(c, {uniform(0.3, 0.8), uniform(1.0, 3.0)}, angle);
-      case WorldKind::kPolygons: return polygon(c, {uniform(0.4, 1.0), uniform(0.8, 1.5)}, angle);
+      case WorldKind::kCircles:
+        return circle(c, uniform(0.3, 0.9));
+      case WorldKind::kEllipses:
+        return ellipse(c, {uniform(0.2, 0.5), uniform(0.6, 1.6)}, angle);
+      case WorldKind::kBoxes:
+        return box(c, {uniform(0.3, 0.8), uniform(1.0, 3.0)}, angle);
+      case WorldKind::kPolygons:
+        return polygon(c, {uniform(0.4, 1.0), uniform(0.8, 1.5)}, angle);
       case WorldKind::kDense:
       case WorldKind::kWalls: {
         const WorldKind kinds[] = {WorldKind::kCircles, WorldKind::kEllipses, WorldKind::kBoxes, WorldKind::kPolygons};
@@ -154,18 +160,25 @@ bool far_enough(const Shape& s, const std::vector<Shape>& placed, double min_gap
 
 const char* world_kind_name(WorldKind kind) {
   switch (kind) {
-    case WorldKind::kCircles: return "circles";
-    case WorldKind::kEllipses: return "ellipses";
-    case WorldKind::kBoxes: return "boxes";
-    case WorldKind::kPolygons: return "polygons";
-    case WorldKind::kDense: return "dense";
-    case WorldKind::kWalls: return "walls";
+    case WorldKind::kCircles:
+      return "circles";
+    case WorldKind::kEllipses:
+      return "ellipses";
+    case WorldKind::kBoxes:
+      return "boxes";
+    case WorldKind::kPolygons:
+      return "polygons";
+    case WorldKind::kDense:
+      return "dense";
+    case WorldKind::kWalls:
+      return "walls";
   }
   return "?";
 }
 
 std::vector<WorldKind> all_world_kinds() {
-  return {WorldKind::kCircles, WorldKind::kEllipses, WorldKind::kBoxes, WorldKind::kPolygons, WorldKind::kDense, WorldKind::kWalls};
+  return {WorldKind::kCircles,  WorldKind::kEllipses, WorldKind::kBoxes,
+          WorldKind::kPolygons, WorldKind::kDense,    WorldKind::kWalls};
 }
 
 bool parse_world_kind(const std::string& name, WorldKind* kind) {
@@ -180,7 +193,8 @@ bool parse_world_kind(const std::string& name, WorldKind* kind) {
 bool satisfies_assumption_6(WorldKind kind) { return kind != WorldKind::kWalls; }
 
 ArrivalWorld generate_arrival_world(WorldKind kind, std::uint64_t seed, double sensing_radius) {
-  const config::LoadedScenario defaults = config::parse_scenario("name: \"defaults\" mission { targets { time: 0 r: [0, 0] } duration: 1 }", "defaults");
+  const config::LoadedScenario defaults =
+      config::parse_scenario("name: \"defaults\" mission { targets { time: 0 r: [0, 0] } duration: 1 }", "defaults");
   const double radius = defaults.vehicle.collision_radius;
   const double delta = defaults.governor.nf_static_margin;
   const double speed = defaults.vehicle.lateral_speed_max;
@@ -205,7 +219,8 @@ ArrivalWorld generate_arrival_world(WorldKind kind, std::uint64_t seed, double s
             wall.push_back(shape);
             s += 2.0 * size + g.uniform(0.0, 0.6);  // a gap narrower than the vehicle's width with margins
           }
-          if (std::all_of(wall.begin(), wall.end(), [&](const Shape& x) { return far_enough(x, placed, width + kSpareGap); })) {
+          if (std::all_of(wall.begin(), wall.end(),
+                          [&](const Shape& x) { return far_enough(x, placed, width + kSpareGap); })) {
             placed.insert(placed.end(), wall.begin(), wall.end());
             break;
           }
@@ -224,8 +239,8 @@ ArrivalWorld generate_arrival_world(WorldKind kind, std::uint64_t seed, double s
     std::vector<geometry::ObstacleSpec> specs;
     for (const auto& s : placed) specs.push_back(s.spec);
     map.add_all(specs);
-    const geometry::FreeSpaceGrid grid(map, Eigen::Vector2d::Constant(-kGridBorder), Eigen::Vector2d::Constant(kField + kGridBorder),
-                                       kGridCell, delta);
+    const geometry::FreeSpaceGrid grid(map, Eigen::Vector2d::Constant(-kGridBorder),
+                                       Eigen::Vector2d::Constant(kField + kGridBorder), kGridCell, delta);
     auto clear_point = [&](double clearance) {
       for (int tries = 0; tries < 500; ++tries) {
         const Eigen::Vector2d p = g.point(0.3);
@@ -254,30 +269,35 @@ ArrivalWorld generate_arrival_world(WorldKind kind, std::uint64_t seed, double s
     world.kind = kind;
     world.seed = seed;
     world.sensing_radius = sensing_radius;
-    world.name = std::string("arrival-") + world_kind_name(kind) + (sensing_radius > 0.0 ? "-s" + num(sensing_radius).substr(0, 3) : "") +
-                 "-" + std::to_string(seed);
+    world.name = std::string("arrival-") + world_kind_name(kind) +
+                 (sensing_radius > 0.0 ? "-s" + num(sensing_radius).substr(0, 3) : "") + "-" + std::to_string(seed);
     world.shortest_path_m = lengths;
     std::ostringstream text;
     text << "# fgctl bench arrival: a world of kind '" << world_kind_name(kind) << "', seed " << seed << ".\n"
-         << "# " << (satisfies_assumption_6(kind) ? "Every gap between obstacles is wider than the vehicle with margins (Assumption 6)."
-                                                   : "Rows of obstacles closer than the vehicle's width (not Assumption 6).")
+         << "# "
+         << (satisfies_assumption_6(kind)
+                 ? "Every gap between obstacles is wider than the vehicle with margins (Assumption 6)."
+                 : "Rows of obstacles closer than the vehicle's width (not Assumption 6).")
          << "\n# Targets each reachable from the one before; shortest ways through the free space:";
     for (double l : lengths) text << " " << num(l).substr(0, num(l).size() - 2) << " m";
     text << ".\nname: \"" << world.name << "\"\nworld {\n  sensing_radius: " << num(sensing_radius) << "\n";
-    for (std::size_t i = 0; i < placed.size(); ++i) text << "  obstacles { name: \"o" << i + 1 << "\" " << placed[i].text << " }\n";
-    text << "}\nvehicle { initial_state: [" << num(start->x()) << ", " << num(start->y()) << ", 0, 0, 0, 0] }\nmission {\n"
+    for (std::size_t i = 0; i < placed.size(); ++i)
+      text << "  obstacles { name: \"o" << i + 1 << "\" " << placed[i].text << " }\n";
+    text << "}\nvehicle { initial_state: [" << num(start->x()) << ", " << num(start->y())
+         << ", 0, 0, 0, 0] }\nmission {\n"
          << "  targets { time: 0 r: [" << num(start->x()) << ", " << num(start->y()) << "] }\n";
     double time = 0.5;
     for (std::size_t i = 0; i < targets.size(); ++i) {
-      text << "  targets { time: " << num(time) << " r: [" << num(targets[i].x()) << ", " << num(targets[i].y()) << "] }\n";
+      text << "  targets { time: " << num(time) << " r: [" << num(targets[i].x()) << ", " << num(targets[i].y())
+           << "] }\n";
       time += kSettleSeconds + 3.0 * lengths[i] / speed;
     }
     text << "  duration: " << num(time) << "\n}\n";
     world.text = text.str();
     return world;
   }
-  throw std::runtime_error(std::string("arrival world generator: no world of kind ") + world_kind_name(kind) + " for seed " +
-                           std::to_string(seed));
+  throw std::runtime_error(std::string("arrival world generator: no world of kind ") + world_kind_name(kind) +
+                           " for seed " + std::to_string(seed));
 }
 
 }  // namespace fg::fgctl

@@ -28,8 +28,8 @@ struct ArrivalWorld {
   WorldKind kind = WorldKind::kCircles;
   std::uint64_t seed = 0;
   double sensing_radius = 0.0;
-  std::string name;       // e.g. "arrival-boxes-s2.5-17"
-  std::string text;       // the scenario file (protobuf text format)
+  std::string name;  // e.g. "arrival-boxes-s2.5-17"
+  std::string text;  // the scenario file (protobuf text format)
   // Per target after the start: the length of the shortest way from the previous target through the
   // free space (FreeSpaceGrid, clearance δ_o) [m].
   std::vector<double> shortest_path_m;

@@ -93,13 +93,16 @@ struct Tally {
     ratios.insert(ratios.end(), o.ratios.begin(), o.ratios.end());
   }
   std::string arrival() const {
-    return targets == 0 ? "–" : bench::fixed(100.0 * reached / targets, 1) + " % (" + std::to_string(reached) + "/" + std::to_string(targets) + ")";
+    return targets == 0 ? "–"
+                        : bench::fixed(100.0 * reached / targets, 1) + " % (" + std::to_string(reached) + "/" +
+                              std::to_string(targets) + ")";
   }
   std::string median_ratio() const { return ratios.empty() ? "–" : bench::fixed(bench::median(ratios), 2); }
 };
 
 std::string world_group(const ArrivalWorld& w) {
-  return std::string(world_kind_name(w.kind)) + (w.sensing_radius > 0.0 ? ", sensed " + bench::fixed(w.sensing_radius, 1) + " m" : ", known");
+  return std::string(world_kind_name(w.kind)) +
+         (w.sensing_radius > 0.0 ? ", sensed " + bench::fixed(w.sensing_radius, 1) + " m" : ", known");
 }
 
 }  // namespace
@@ -118,7 +121,8 @@ int bench_arrival(int argc, char** argv, int first) {
                   {"sensing", "LIST", "sensing radii [m], comma-separated (0: the whole map known)", "0,2.5"},
                   {"controllers", "LIST", "erg-psc and/or fg-nmpc", "erg-psc,fg-nmpc"},
                   {"horizons", "LIST", "FG-NMPC horizons N", "5,20"},
-                  {"nf-modes", "LIST", "navigation field modes: committed, worst-case (25), summed (24)", "committed,worst-case,summed"},
+                  {"nf-modes", "LIST", "navigation field modes: committed, worst-case (25), summed (24)",
+                   "committed,worst-case,summed"},
                   {"write-scenarios", "DIR", "write every world's scenario file into DIR", ""},
                   {"out", "DIR", "output folder", "out/bench-arrival-<time>"},
                   {"results", "FILE", "replace the arrival section of this page (docs/RESULTS.md)", ""},
@@ -151,7 +155,8 @@ int bench_arrival(int argc, char** argv, int first) {
   }
   std::vector<FieldMode> modes;
   for (const auto& name : bench::split_list(args.get("nf-modes"))) {
-    const auto it = std::find_if(kFieldModes.begin(), kFieldModes.end(), [&](const FieldMode& m) { return m.name == name; });
+    const auto it =
+        std::find_if(kFieldModes.begin(), kFieldModes.end(), [&](const FieldMode& m) { return m.name == name; });
     if (it == kFieldModes.end()) throw cli::UsageError("fgctl bench arrival: --nf-modes: unknown mode '" + name + "'");
     modes.push_back(*it);
   }
@@ -163,16 +168,18 @@ int bench_arrival(int argc, char** argv, int first) {
   std::vector<ArrivalWorld> worlds;
   for (WorldKind kind : kinds)
     for (double radius : sensing)
-      for (int i = 0; i < count; ++i) worlds.push_back(generate_arrival_world(kind, static_cast<std::uint64_t>(seed + i), radius));
+      for (int i = 0; i < count; ++i)
+        worlds.push_back(generate_arrival_world(kind, static_cast<std::uint64_t>(seed + i), radius));
   if (args.has("write-scenarios")) {
     std::filesystem::create_directories(args.get("write-scenarios"));
-    for (const auto& w : worlds) bench::write_text_file(args.get("write-scenarios") + "/" + w.name + ".textproto", w.text);
+    for (const auto& w : worlds)
+      bench::write_text_file(args.get("write-scenarios") + "/" + w.name + ".textproto", w.text);
   }
 
   const int runs = static_cast<int>(worlds.size() * laws.size() * modes.size());
   bench::Progress progress("arrival", runs, !args.has("quiet"));
   std::map<std::string, std::map<std::string, Tally>> tallies;  // [mode + law][world group]
-  std::map<std::string, Tally> a6, walls;                          // [mode + law]
+  std::map<std::string, Tally> a6, walls;                       // [mode + law]
   std::ostringstream failures, jsonl;
   int index = 0;
   for (const auto& world : worlds) {
@@ -186,9 +193,10 @@ int bench_arrival(int argc, char** argv, int first) {
         const Outcome o = judge(world, run, scenario.vehicle.lateral_speed_max);
         tallies[config][world_group(world)].add(o);
         (satisfies_assumption_6(world.kind) ? a6 : walls)[config].add(o);
-        jsonl << "{\"world\": \"" << world.name << "\", \"nf_mode\": \"" << mode.name << "\", \"controller\": \"" << law.controller
-              << "\", \"horizon\": " << law.horizon << ", \"targets\": " << o.targets << ", \"reached\": " << o.reached
-              << ", \"stalled\": " << o.stalled << ", \"violations\": " << o.violations << ", \"fallback_steps\": " << o.fallback
+        jsonl << "{\"world\": \"" << world.name << "\", \"nf_mode\": \"" << mode.name << "\", \"controller\": \""
+              << law.controller << "\", \"horizon\": " << law.horizon << ", \"targets\": " << o.targets
+              << ", \"reached\": " << o.reached << ", \"stalled\": " << o.stalled
+              << ", \"violations\": " << o.violations << ", \"fallback_steps\": " << o.fallback
               << ", \"held_steps\": " << o.held << "}\n";
         if (o.reached < o.targets || o.violations > 0)
           failures << "- `" << world.name << "`, " << config << ": " << o.reached << " of " << o.targets << " targets, "
@@ -199,24 +207,28 @@ int bench_arrival(int argc, char** argv, int first) {
   bench::write_text_file(out_dir + "/runs.jsonl", jsonl.str());
 
   std::ostringstream page;
-  page << "## Arrival on seeded worlds\n\n"
-       << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
-       << "- machine: " << bench::describe(bench::this_machine()) << "\n"
-       << "- worlds: " << count << " per kind and sensing radius, seeds " << seed << " to " << seed + count - 1
-       << "; a 10 m × 10 m field, a start and three targets, each reachable from the one before through V_δ's free space"
-          " (a 5 cm grid); `--write-scenarios DIR` writes them as scenario files\n"
-       << "- arrival: within 0.05 m of r* before the next target; t / t_lb: time to the target over the shortest free way"
-          " (the grid's 16-neighbour path, at most 2.7 % longer than the shortest) flown at 3 m/s; a stall: a target not"
-          " reached with v moving less than " << kStallMotion << " m over the " << kStallSeconds << " s before the next one\n\n";
-  page << "| navigation field | controller | Assumption 6 worlds: arrived | violations | median t / t_lb | walls: arrived | stalls |"
+  page
+      << "## Arrival on seeded worlds\n\n"
+      << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
+      << "- machine: " << bench::describe(bench::this_machine()) << "\n"
+      << "- worlds: " << count << " per kind and sensing radius, seeds " << seed << " to " << seed + count - 1
+      << "; a 10 m × 10 m field, a start and three targets, each reachable from the one before through V_δ's free space"
+         " (a 5 cm grid); `--write-scenarios DIR` writes them as scenario files\n"
+      << "- arrival: within 0.05 m of r* before the next target; t / t_lb: time to the target over the shortest free "
+         "way"
+         " (the grid's 16-neighbour path, at most 2.7 % longer than the shortest) flown at 3 m/s; a stall: a target not"
+         " reached with v moving less than "
+      << kStallMotion << " m over the " << kStallSeconds << " s before the next one\n\n";
+  page << "| navigation field | controller | Assumption 6 worlds: arrived | violations | median t / t_lb | walls: "
+          "arrived | stalls |"
           " violations |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& mode : modes)
     for (const auto& law : laws) {
       const std::string config = mode.name + " | " + law.name();
       const Tally& a = a6[config];
       const Tally& w = walls[config];
-      page << "| " << mode.name << " | " << law.name() << " | " << a.arrival() << " | " << a.violations << " | " << a.median_ratio()
-           << " | " << w.arrival() << " | " << w.stalled << " | " << w.violations << " |\n";
+      page << "| " << mode.name << " | " << law.name() << " | " << a.arrival() << " | " << a.violations << " | "
+           << a.median_ratio() << " | " << w.arrival() << " | " << w.stalled << " | " << w.violations << " |\n";
     }
   page << "\nPer world kind (arrived, median t / t_lb, violations, fallback and held steps per run):\n\n";
   for (const auto& mode : modes) {
@@ -240,9 +252,10 @@ int bench_arrival(int argc, char** argv, int first) {
     }
   }
   const std::string missed = failures.str();
-  page << "\n" << (missed.empty() ? std::string("Every target of every run was reached, with no violation.\n")
-                                   : "<details><summary>Runs that missed a target or violated a constraint</summary>\n\n" + missed +
-                                         "\n</details>\n");
+  page << "\n"
+       << (missed.empty() ? std::string("Every target of every run was reached, with no violation.\n")
+                          : "<details><summary>Runs that missed a target or violated a constraint</summary>\n\n" +
+                                missed + "\n</details>\n");
   bench::write_text_file(out_dir + "/arrival.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "arrival", page.str());
   std::cout << page.str() << "outputs: " << out_dir << "/arrival.md, " << out_dir << "/runs.jsonl\n";

@@ -37,7 +37,8 @@ int bench_command(int argc, char** argv, int first) {
   if (name == "services") return bench_services(argc, argv, first + 1);
   if (name == "arrival") return bench_arrival(argc, argv, first + 1);
   if (name == "convergence") return bench_convergence(argc, argv, first + 1);
-  throw cli::UsageError("fgctl bench: unknown benchmark '" + name + "' (known: table1, fig4, fig5, arrival, convergence, services)");
+  throw cli::UsageError("fgctl bench: unknown benchmark '" + name +
+                        "' (known: table1, fig4, fig5, arrival, convergence, services)");
 }
 
 }  // namespace fg::fgctl

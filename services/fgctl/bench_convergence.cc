@@ -87,8 +87,9 @@ int record_hard_requests(config::LoadedScenario scenario, const std::string& aga
       // The run's own solver is the scenario's; the baseline's settings beyond exact_hessian are
       // not the scenario's, so each request is solved again by the baseline itself.
       if (static_cast<int>(hard.size()) >= count) return;
-      const auto r = against == "gauss-newton" ? control::nmpc::SqpStatus(reply.status)
-                                               : baseline_solver.solve(request.x, request.v, request.warm_start, map).status;
+      const auto r = against == "gauss-newton"
+                         ? control::nmpc::SqpStatus(reply.status)
+                         : baseline_solver.solve(request.x, request.v, request.warm_start, map).status;
       if (r == control::nmpc::SqpStatus::kIterationLimit || r == control::nmpc::SqpStatus::kQpFailure)
         hard.push_back(request);
     });
@@ -104,8 +105,8 @@ int record_hard_requests(config::LoadedScenario scenario, const std::string& aga
       const auto r = solver.solve(request.x, request.v, request.warm_start, map);
       if (r.status != control::nmpc::SqpStatus::kConverged) {
         std::cerr << "fgctl bench convergence: N = " << n << ", request " << request.seq << ": the long solve ended "
-                  << control::nmpc::to_string(r.status) << " after " << r.iterations << " iterations at a KKT residual of "
-                  << r.kkt_residual << "; left out\n";
+                  << control::nmpc::to_string(r.status) << " after " << r.iterations
+                  << " iterations at a KKT residual of " << r.kkt_residual << "; left out\n";
         continue;
       }
       // Test data asserts that the SQP as built finishes each request: one it does not finish either
@@ -149,10 +150,16 @@ int bench_convergence(int argc, char** argv, int first) {
                   {"scenario", "FILE", "the Fig. 3 scenario", "deploy/scenarios/paper_fig3.textproto"},
                   {"json", "", "one JSON object per group on stdout instead of the table", ""},
                   {"results", "FILE", "replace the convergence section of this page (docs/RESULTS.md)", ""},
-                  {"record-hard", "FILE", "instead: write the Fig. 3 requests the --record-against SQP did not finish, with the optimum of a long solve (test data)", ""},
+                  {"record-hard", "FILE",
+                   "instead: write the Fig. 3 requests the --record-against SQP did not finish, with the optimum of a "
+                   "long solve (test data)",
+                   ""},
                   {"record-horizons", "LIST", "--record-hard: the horizons", "20,40,60"},
                   {"record-count", "K", "--record-hard: requests per horizon", "3"},
-                  {"record-against", "SQP", "--record-hard: the SQP whose failures are recorded: gauss-newton (Appendix A's) or exact-unrefined (the exact Hessian without correction, damping and cold restart)", "gauss-newton"},
+                  {"record-against", "SQP",
+                   "--record-hard: the SQP whose failures are recorded: gauss-newton (Appendix A's) or exact-unrefined "
+                   "(the exact Hessian without correction, damping and cold restart)",
+                   "gauss-newton"},
                   {"quiet", "", "no progress on stderr", ""}});
   if (!args.parse(argc, argv, first)) return cli::kOk;
   const std::vector<int> horizons = bench::parse_horizons(args.get("horizons"), "horizons");
@@ -176,10 +183,12 @@ int bench_convergence(int argc, char** argv, int first) {
   }
   if (args.has("record-hard")) {
     const int per_horizon = args.get_int("record-count");
-    if (per_horizon < 1 || per_horizon > 100) throw cli::UsageError("fgctl bench convergence: --record-count must be in [1, 100]");
+    if (per_horizon < 1 || per_horizon > 100)
+      throw cli::UsageError("fgctl bench convergence: --record-count must be in [1, 100]");
     const std::string against = args.get("record-against");
     if (against != "gauss-newton" && against != "exact-unrefined")
-      throw cli::UsageError("fgctl bench convergence: --record-against: '" + against + "' (known: gauss-newton, exact-unrefined)");
+      throw cli::UsageError("fgctl bench convergence: --record-against: '" + against +
+                            "' (known: gauss-newton, exact-unrefined)");
     return record_hard_requests(worlds.front().second, against,
                                 bench::parse_horizons(args.get("record-horizons"), "record-horizons"), per_horizon,
                                 args.get("record-hard"));
@@ -213,45 +222,49 @@ int bench_convergence(int argc, char** argv, int first) {
     const auto& [e, n, family] = key;
     const double share = s.count ? 100.0 * s.converged / s.count : 0.0;
     if (args.has("json")) {
-      std::printf("{\"hessian\": \"%s\", \"horizon\": %d, \"worlds\": \"%s\", \"solves\": %d, \"converged\": %d, "
-                  "\"iterations_mean\": %.3f, \"iterations_p50\": %.0f, \"iterations_p99\": %.0f, \"ms_p50\": %.4f, "
-                  "\"ms_p99\": %.4f, \"kkt_p50\": %.3e, \"kkt_max\": %.3e, \"fallback_solver_failed\": %d}\n",
-                  e ? "exact" : "gauss-newton", n, family.c_str(), s.count, s.converged, mean(s.iterations),
-                  quantile(s.iterations, 0.5), quantile(s.iterations, 0.99), quantile(s.milliseconds, 0.5),
-                  quantile(s.milliseconds, 0.99), quantile(s.kkt, 0.5), quantile(s.kkt, 1.0), s.fallback_solver_failed);
+      std::printf(
+          "{\"hessian\": \"%s\", \"horizon\": %d, \"worlds\": \"%s\", \"solves\": %d, \"converged\": %d, "
+          "\"iterations_mean\": %.3f, \"iterations_p50\": %.0f, \"iterations_p99\": %.0f, \"ms_p50\": %.4f, "
+          "\"ms_p99\": %.4f, \"kkt_p50\": %.3e, \"kkt_max\": %.3e, \"fallback_solver_failed\": %d}\n",
+          e ? "exact" : "gauss-newton", n, family.c_str(), s.count, s.converged, mean(s.iterations),
+          quantile(s.iterations, 0.5), quantile(s.iterations, 0.99), quantile(s.milliseconds, 0.5),
+          quantile(s.milliseconds, 0.99), quantile(s.kkt, 0.5), quantile(s.kkt, 1.0), s.fallback_solver_failed);
       continue;
     }
     char converged[32];
     std::snprintf(converged, sizeof converged, "%.2f %%", share);
-    std::printf("%-13s %3d %-8s %7d %10s %6.2f %4.0f %4.0f %9.3f %9.3f %9.1e %9.1e %9d\n", e ? "exact" : "gauss-newton", n,
-                family.c_str(), s.count, converged, mean(s.iterations), quantile(s.iterations, 0.5),
+    std::printf("%-13s %3d %-8s %7d %10s %6.2f %4.0f %4.0f %9.3f %9.3f %9.1e %9.1e %9d\n", e ? "exact" : "gauss-newton",
+                n, family.c_str(), s.count, converged, mean(s.iterations), quantile(s.iterations, 0.5),
                 quantile(s.iterations, 0.99), quantile(s.milliseconds, 0.5), quantile(s.milliseconds, 0.99),
                 quantile(s.kkt, 0.5), quantile(s.kkt, 1.0), s.fallback_solver_failed);
   }
   std::fflush(stdout);
   if (args.has("results")) {
     std::ostringstream page;
-    page << "## Convergence of the SQP in closed loop\n\n"
-         << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
-         << "- machine: " << bench::describe(bench::this_machine()) << "; shared with other work, so times are noisy\n"
-         << "- every NMPC solve of FG-NMPC flying Fig. 3 (`" << args.get("scenario") << "`) and " << 4 * count
-         << " seeded arrival worlds (circles, boxes, polygons, walls; seeds " << seed << "..) in process; converged:"
-         << " within the SQP's 15 iterations (relative KKT residual 1e-5, dynamics 1e-8); fallback: steps of Algorithm 1"
-         << " sent to the fallback by an unsolved OCP (`fallback_solver_failed`)\n"
-         << "- exact: the QPs' Hessian holds the dynamics' curvature weighted by the last costates (beyond Appendix A),"
-         << " its PSD projection when that QP fails or its step does not descend, Gauss-Newton before the first costates,"
-         << " damped (Levenberg-Marquardt) after a step it could not take whole; gauss-newton: Appendix A's. Both with"
-         << " a second-order correction of a rejected full step and the QP's cold restart (docs/QP-NOTES.md)\n\n"
-         << "| Hessian | N | worlds | solves | converged | iterations mean / p50 / p99 | solve ms p50 / p99 | KKT p50 / max | fallback |\n"
-         << "|---|---|---|---|---|---|---|---|---|\n";
+    page
+        << "## Convergence of the SQP in closed loop\n\n"
+        << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
+        << "- machine: " << bench::describe(bench::this_machine()) << "; shared with other work, so times are noisy\n"
+        << "- every NMPC solve of FG-NMPC flying Fig. 3 (`" << args.get("scenario") << "`) and " << 4 * count
+        << " seeded arrival worlds (circles, boxes, polygons, walls; seeds " << seed << "..) in process; converged:"
+        << " within the SQP's 15 iterations (relative KKT residual 1e-5, dynamics 1e-8); fallback: steps of Algorithm 1"
+        << " sent to the fallback by an unsolved OCP (`fallback_solver_failed`)\n"
+        << "- exact: the QPs' Hessian holds the dynamics' curvature weighted by the last costates (beyond Appendix A),"
+        << " its PSD projection when that QP fails or its step does not descend, Gauss-Newton before the first "
+           "costates,"
+        << " damped (Levenberg-Marquardt) after a step it could not take whole; gauss-newton: Appendix A's. Both with"
+        << " a second-order correction of a rejected full step and the QP's cold restart (docs/QP-NOTES.md)\n\n"
+        << "| Hessian | N | worlds | solves | converged | iterations mean / p50 / p99 | solve ms p50 / p99 | KKT p50 / "
+           "max | fallback |\n"
+        << "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [key, s] : groups) {
       const auto& [e, n, family] = key;
       char row[320];
-      std::snprintf(row, sizeof row, "| %s | %d | %s | %d | %.2f %% | %.2f / %.0f / %.0f | %.3f / %.3f | %.1e / %.1e | %d |\n",
-                    e ? "exact" : "gauss-newton", n, family.c_str(), s.count, s.count ? 100.0 * s.converged / s.count : 0.0,
-                    mean(s.iterations), quantile(s.iterations, 0.5), quantile(s.iterations, 0.99),
-                    quantile(s.milliseconds, 0.5), quantile(s.milliseconds, 0.99), quantile(s.kkt, 0.5),
-                    quantile(s.kkt, 1.0), s.fallback_solver_failed);
+      std::snprintf(
+          row, sizeof row, "| %s | %d | %s | %d | %.2f %% | %.2f / %.0f / %.0f | %.3f / %.3f | %.1e / %.1e | %d |\n",
+          e ? "exact" : "gauss-newton", n, family.c_str(), s.count, s.count ? 100.0 * s.converged / s.count : 0.0,
+          mean(s.iterations), quantile(s.iterations, 0.5), quantile(s.iterations, 0.99), quantile(s.milliseconds, 0.5),
+          quantile(s.milliseconds, 0.99), quantile(s.kkt, 0.5), quantile(s.kkt, 1.0), s.fallback_solver_failed);
       page << row;
     }
     bench::update_results_page(args.get("results"), "convergence", page.str());

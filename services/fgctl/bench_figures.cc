@@ -24,7 +24,8 @@ std::vector<cli::OptionSpec> with_common_options(std::vector<cli::OptionSpec> op
       {"scenario", "FILE", "scenario file", kDefaultScenario},
       {"duration", "S", "override the scenario's duration [s] (0: the scenario's)", "0"},
       {"out", "DIR", "output folder", "out/bench-" + name + "-<time>"},
-      {"results", "FILE", "rewrite the " + name + " section of this page (docs/RESULTS.md); the figure goes to figures/ beside it", ""},
+      {"results", "FILE",
+       "rewrite the " + name + " section of this page (docs/RESULTS.md); the figure goes to figures/ beside it", ""},
       {"python", "PATH", "python with matplotlib for the figure", kDefaultPython},
       {"figures-script", "FILE", "the figure script", kDefaultFiguresScript},
       {"quiet", "", "no progress on stderr", ""}};
@@ -34,7 +35,8 @@ std::vector<cli::OptionSpec> with_common_options(std::vector<cli::OptionSpec> op
 
 // Draws the figure into out_dir/<name>.png and, with --results, copies it into figures/ beside the
 // page. Returns the Markdown that shows it (or says why there is none).
-std::string figure(const cli::Args& args, const std::string& name, const std::string& out_dir, std::vector<std::string> script_args) {
+std::string figure(const cli::Args& args, const std::string& name, const std::string& out_dir,
+                   std::vector<std::string> script_args) {
   const std::string png = out_dir + "/" + name + ".png";
   script_args.insert(script_args.begin(), {name, "--out", png});
   const std::string failure = bench::draw_figure(args.get("python"), args.get("figures-script"), script_args);
@@ -68,11 +70,12 @@ config::LoadedScenario load(const cli::Args& args, const std::string& command) {
 }  // namespace
 
 int bench_fig4(int argc, char** argv, int first) {
-  cli::Args args("fgctl bench fig4",
-                 "Fig. 4 of the paper: FG-NMPC for each N; writes N<n>/trajectory.csv and summary.json\n"
-                 "into --out, and the states and inputs against time for every N, with their limits\n"
-                 "(fig4.png, drawn by scripts/bench_figures.py).",
-                 with_common_options({{"horizons", "LIST", "NMPC horizons N, comma-separated", "5,10,15,40,60"}}, "fig4"));
+  cli::Args args(
+      "fgctl bench fig4",
+      "Fig. 4 of the paper: FG-NMPC for each N; writes N<n>/trajectory.csv and summary.json\n"
+      "into --out, and the states and inputs against time for every N, with their limits\n"
+      "(fig4.png, drawn by scripts/bench_figures.py).",
+      with_common_options({{"horizons", "LIST", "NMPC horizons N, comma-separated", "5,10,15,40,60"}}, "fig4"));
   if (!args.parse(argc, argv, first)) return cli::kOk;
   const std::vector<int> horizons = bench::parse_horizons(args.get("horizons"), "horizons");
   config::LoadedScenario scenario;
@@ -85,7 +88,8 @@ int bench_fig4(int argc, char** argv, int first) {
   const std::string out_dir = args.has("out") ? args.get("out") : "out/bench-fig4-" + bench::now_stamp();
   bench::Progress progress("bench fig4", static_cast<int>(horizons.size()), !args.has("quiet"));
   std::ostringstream table;
-  table << "| N | J (31) | J against r(k) | time to reach each target | fallback steps | violations | T_ave / T_max total [ms] |\n"
+  table << "| N | J (31) | J against r(k) | time to reach each target | fallback steps | violations | T_ave / T_max "
+           "total [ms] |\n"
            "|---|---|---|---|---|---|---|\n";
   std::vector<std::string> script_args;
   long violations = 0;
@@ -93,27 +97,31 @@ int bench_fig4(int argc, char** argv, int first) {
     const int n = horizons[i];
     const std::string dir = out_dir + "/N" + std::to_string(n);
     std::filesystem::create_directories(dir);
-    const InProcessRun run = run_in_process(scenario, "fg-nmpc", n, progress.run(static_cast<int>(i), "FG & NMPC N = " + std::to_string(n)));
+    const InProcessRun run =
+        run_in_process(scenario, "fg-nmpc", n, progress.run(static_cast<int>(i), "FG & NMPC N = " + std::to_string(n)));
     record::write_summary_json(run.summary, dir + "/summary.json");
     record::write_trajectory_csv<services::Model>(run.result, dir + "/trajectory.csv");
     script_args.push_back(dir);
     const auto& s = run.summary;
     violations += static_cast<long>(s.safety().violations());
-    table << "| " << n << " | " << fixed(s.cost().j_cum_cl(), 0) << " | " << fixed(s.cost().j_cum_cl_target(), 0) << " | "
-          << bench::format_reach_times(s) << " | " << bench::fallback_steps(s) << " | " << s.safety().violations() << " | "
-          << fixed(s.timing_ms().total().mean(), 3) << " / " << fixed(s.timing_ms().total().max(), 3) << " |\n";
+    table << "| " << n << " | " << fixed(s.cost().j_cum_cl(), 0) << " | " << fixed(s.cost().j_cum_cl_target(), 0)
+          << " | " << bench::format_reach_times(s) << " | " << bench::fallback_steps(s) << " | "
+          << s.safety().violations() << " | " << fixed(s.timing_ms().total().mean(), 3) << " / "
+          << fixed(s.timing_ms().total().max(), 3) << " |\n";
   }
   progress.done();
   const std::string shown = figure(args, "fig4", out_dir, script_args);
   std::ostringstream page;
-  page << "## Fig. 4: states and inputs of FG & NMPC for each N\n\n"
-       << header(argc, argv, scenario)
-       << "- how: one in-process run of FG & NMPC per N (N_FG = " << scenario.governor.prediction_steps
-       << "); the figure plots trajectory.csv of each run: y, z, φ and their rates, T and τ, with the limits of (27)\n\n"
-       << table.str() << "\n" << shown
-       << "\nThe paper's Fig. 4 shows the rise and settling times shortening and J (31) falling as N grows; the"
-          " table gives ours. Every run keeps |ẏ| ≤ 3 m/s, T ∈ [0, 40] N and τ ∈ [−5, 5] N m (the violations"
-          " column counts substeps outside them).\n";
+  page
+      << "## Fig. 4: states and inputs of FG & NMPC for each N\n\n"
+      << header(argc, argv, scenario)
+      << "- how: one in-process run of FG & NMPC per N (N_FG = " << scenario.governor.prediction_steps
+      << "); the figure plots trajectory.csv of each run: y, z, φ and their rates, T and τ, with the limits of (27)\n\n"
+      << table.str() << "\n"
+      << shown
+      << "\nThe paper's Fig. 4 shows the rise and settling times shortening and J (31) falling as N grows; the"
+         " table gives ours. Every run keeps |ẏ| ≤ 3 m/s, T ∈ [0, 40] N and τ ∈ [−5, 5] N m (the violations"
+         " column counts substeps outside them).\n";
   bench::write_text_file(out_dir + "/fig4.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "fig4", page.str());
   std::cout << table.str() << "outputs: " << out_dir << "/fig4.md, " << out_dir << "/N*/trajectory.csv\n";
@@ -125,9 +133,10 @@ int bench_fig5(int argc, char** argv, int first) {
                  "Fig. 5 of the paper: FG-NMPC with the terminal LQR's input penalty R rescaled (the NMPC's\n"
                  "own R unchanged), on the scenario and on the same scenario without obstacles; the\n"
                  "cumulative cost (31) against time per scaling (cumulative_cost.csv, fig5.png).",
-                 with_common_options({{"horizon", "N", "NMPC horizon N", "5"},
-                                      {"scales", "LIST", "scalings of R, comma-separated (a/b allowed)", "1/15,1/10,1/5,1/2,1,2,50"}},
-                                     "fig5"));
+                 with_common_options(
+                     {{"horizon", "N", "NMPC horizon N", "5"},
+                      {"scales", "LIST", "scalings of R, comma-separated (a/b allowed)", "1/15,1/10,1/5,1/2,1,2,50"}},
+                     "fig5"));
   if (!args.parse(argc, argv, first)) return cli::kOk;
   const int horizon = args.get_int("horizon");
   if (horizon < 1) throw cli::UsageError("fgctl bench fig5: --horizon must be >= 1");
@@ -196,8 +205,9 @@ int bench_fig5(int argc, char** argv, int first) {
     const auto& a = with_obstacles[i].summary;
     const auto& b = without[i].summary;
     table << "| " << penalty_name(scales[i]) << " | " << fixed(a.cost().j_cum_cl(), 0) << " | "
-          << fixed(a.cost().j_cum_cl_target(), 0) << " | " << a.safety().violations() << " | " << fixed(b.cost().j_cum_cl(), 0)
-          << " | " << fixed(b.cost().j_cum_cl_target(), 0) << " | " << b.safety().violations() << " |\n";
+          << fixed(a.cost().j_cum_cl_target(), 0) << " | " << a.safety().violations() << " | "
+          << fixed(b.cost().j_cum_cl(), 0) << " | " << fixed(b.cost().j_cum_cl_target(), 0) << " | "
+          << b.safety().violations() << " |\n";
   }
   std::ostringstream findings;
   if (unscaled < scales.size()) {
@@ -207,7 +217,8 @@ int bench_fig5(int argc, char** argv, int first) {
       for (std::size_t i = 0; i < scales.size(); ++i) {
         if (i == unscaled) continue;
         const double change = 100.0 * (runs[i].summary.cost().j_cum_cl() - j_r) / j_r;
-        (change < 0 ? lower : higher).push_back(penalty_name(scales[i]) + " " + (change < 0 ? "" : "+") + fixed(change, 0) + " %");
+        (change < 0 ? lower : higher)
+            .push_back(penalty_name(scales[i]) + " " + (change < 0 ? "" : "+") + fixed(change, 0) + " %");
       }
       auto list = [](const std::vector<std::string>& items) {
         std::string out;
@@ -223,18 +234,21 @@ int bench_fig5(int argc, char** argv, int first) {
   const std::string shown = figure(args, "fig5", out_dir, {out_dir + "/cumulative_cost.csv"});
   std::ostringstream page;
   page << "## Fig. 5: the terminal LQR's input penalty rescaled\n\n"
-       << header(argc, argv, cluttered)
-       << "- how: FG & NMPC with N = " << horizon << ", the terminal law (29)-(30) computed with its input penalty scaled"
+       << header(argc, argv, cluttered) << "- how: FG & NMPC with N = " << horizon
+       << ", the terminal law (29)-(30) computed with its input penalty scaled"
        << " (`terminal_input_weight_scale`), the NMPC's stage weights unchanged; on the scenario and on the same"
           " scenario with every obstacle removed; the cumulative cost (31) after each step\n\n"
-       << table.str() << "\n" << findings.str() << "\n" << shown
+       << table.str() << "\n"
+       << findings.str() << "\n"
+       << shown
        << "\nThe paper: R/5, R/2, R/10 and R/15 improve the cost markedly among the obstacles (smaller overshoots,"
           " larger obstacle DSM Δ_O), bring nothing without obstacles, and 50R loses (its oscillatory closed loop"
           " does not settle within N_FG, so the terminal energy DSM is the binding one). The findings above say"
           " which of that holds here.\n";
   bench::write_text_file(out_dir + "/fig5.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "fig5", page.str());
-  std::cout << table.str() << findings.str() << "outputs: " << out_dir << "/fig5.md, " << out_dir << "/cumulative_cost.csv\n";
+  std::cout << table.str() << findings.str() << "outputs: " << out_dir << "/fig5.md, " << out_dir
+            << "/cumulative_cost.csv\n";
   return violations == 0 ? cli::kOk : cli::kSafetyViolated;
 }
 

@@ -8,6 +8,7 @@
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -18,7 +19,6 @@
 #include <set>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 namespace fg::fgctl {
 namespace {
@@ -50,7 +50,8 @@ ChildRun run_child(const std::string& name, const std::vector<std::string>& argv
   while (child.running()) {
     if (std::chrono::steady_clock::now() > give_up) {
       child.stop();
-      throw std::runtime_error(name + " did not finish within " + std::to_string(timeout.count()) + " s (see " + log + ")");
+      throw std::runtime_error(name + " did not finish within " + std::to_string(timeout.count()) + " s (see " + log +
+                               ")");
     }
     std::this_thread::sleep_for(20ms);
   }
@@ -78,7 +79,8 @@ Resources read_resources(const std::string& path) {
   Resources r;
   for (const auto& [process, entry] : resources.fields()) {
     const auto& fields = entry.struct_value().fields();
-    if (const auto rss = fields.find("peak_rss_mb"); rss != fields.end()) r.rss.emplace_back(process, rss->second.number_value());
+    if (const auto rss = fields.find("peak_rss_mb"); rss != fields.end())
+      r.rss.emplace_back(process, rss->second.number_value());
     const auto cpu = fields.find("flight_cpu_ms_per_step"), switches = fields.find("flight_context_switches_per_step");
     if (cpu != fields.end() && switches != fields.end())
       r.flight[process] = {cpu->second.number_value(), switches->second.number_value()};
@@ -90,7 +92,7 @@ Resources read_resources(const std::string& path) {
 // A lockstep run again with one setting of fgctl run changed, for what that setting takes off the
 // cycle; none: fgctl run as shipped.
 struct Variant {
-  std::string label;               // after the vendor in the table
+  std::string label;  // after the vendor in the table
   std::string dir_suffix;
   std::vector<std::string> flags;  // added to fgctl run's
 };
@@ -109,8 +111,8 @@ struct VendorFloor {
 
 std::optional<double> own_round_trip_us(const std::string& tool, int domain, int rate_hz, const std::string& log) {
   ChildProcess pong("pong", {tool, "pong", std::to_string(domain), "60", "listener"}, log + ".pong");
-  const ChildRun ping = run_child("ping", {tool, "ping", std::to_string(domain), std::to_string(rate_hz), "2000", "listener"},
-                                  log, 60s);
+  const ChildRun ping =
+      run_child("ping", {tool, "ping", std::to_string(domain), std::to_string(rate_hz), "2000", "listener"}, log, 60s);
   pong.stop();
   if (ping.exit_code != 0) return std::nullopt;
   const std::string text = bench::read_text_file(log);
@@ -204,8 +206,8 @@ std::string security_table(const std::vector<std::string>& vendors, std::map<std
     for (const auto& r : secure[v]) with.push_back(r.summary.timing_ms().cycle().p50());
     for (const auto& r : insecure[v]) without.push_back(r.summary.timing_ms().cycle().p50());
     const double a = bench::median(with), b = bench::median(without);
-    t << "| " << v << " | " << fixed(a, 3) << " | " << fixed(b, 3) << " | " << fixed(a - b, 3) << " | " << fixed(a / b, 2)
-      << " | " << fixed(largest_rss_mb(median_cycle_run(secure[v])), 1) << " / "
+    t << "| " << v << " | " << fixed(a, 3) << " | " << fixed(b, 3) << " | " << fixed(a - b, 3) << " | "
+      << fixed(a / b, 2) << " | " << fixed(largest_rss_mb(median_cycle_run(secure[v])), 1) << " / "
       << fixed(largest_rss_mb(median_cycle_run(insecure[v])), 1) << " |\n";
   }
   return t.str();
@@ -214,25 +216,27 @@ std::string security_table(const std::vector<std::string>& vendors, std::map<std
 }  // namespace
 
 int bench_services(int argc, char** argv, int first) {
-  cli::Args args("fgctl bench services",
-                 "The four services over DDS beside the in-process loop: `fgctl sim`, then `fgctl run` in\n"
-                 "lockstep for each vendor, each with DDS Security (fgctl run's default) and again with\n"
-                 "--insecure, alternated for --repeats rounds; then the first vendor once more\n"
-                 "with the recorder in the normal scheduling class, not SCHED_BATCH, and once with the loop in\n"
-                 "SCHED_FIFO, as in real time; and once in real time, each as a child process. Reports what\n"
-                 "DDS adds to the control cycle (state k written -> state k+1 written in lockstep, p50,\n"
-                 "against the in-process step) and the peak RSS of every service and of the in-process run,\n"
-                 "against the goals of issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays\n"
-                 "on the built-in loopback-only configuration; run it in a private network namespace\n"
-                 "(scripts/results.sh does).",
-                 {{"scenario", "FILE", "scenario file", "deploy/scenarios/paper_fig3.textproto"},
-                  {"vendors", "LIST", "vendors of the lockstep runs, comma-separated", "cyclonedds,fastdds"},
-                  {"realtime-vendor", "NAME", "vendor of the real-time run (none: no real-time run)", "cyclonedds"},
-                  {"domain", "N", "DDS domain of the runs", "230"},
-                  {"repeats", "N", "fgctl sim and each vendor's lockstep run N times, alternated; each row is the run of median cycle", "3"},
-                  {"out", "DIR", "output folder", "out/bench-services-<time>"},
-                  {"results", "FILE", "rewrite the services section of this page (docs/RESULTS.md)", ""},
-                  {"quiet", "", "no progress on stderr", ""}});
+  cli::Args args(
+      "fgctl bench services",
+      "The four services over DDS beside the in-process loop: `fgctl sim`, then `fgctl run` in\n"
+      "lockstep for each vendor, each with DDS Security (fgctl run's default) and again with\n"
+      "--insecure, alternated for --repeats rounds; then the first vendor once more\n"
+      "with the recorder in the normal scheduling class, not SCHED_BATCH, and once with the loop in\n"
+      "SCHED_FIFO, as in real time; and once in real time, each as a child process. Reports what\n"
+      "DDS adds to the control cycle (state k written -> state k+1 written in lockstep, p50,\n"
+      "against the in-process step) and the peak RSS of every service and of the in-process run,\n"
+      "against the goals of issues #4 (<= 0.3 ms added) and #8 (<= 50 MB per service). DDS stays\n"
+      "on the built-in loopback-only configuration; run it in a private network namespace\n"
+      "(scripts/results.sh does).",
+      {{"scenario", "FILE", "scenario file", "deploy/scenarios/paper_fig3.textproto"},
+       {"vendors", "LIST", "vendors of the lockstep runs, comma-separated", "cyclonedds,fastdds"},
+       {"realtime-vendor", "NAME", "vendor of the real-time run (none: no real-time run)", "cyclonedds"},
+       {"domain", "N", "DDS domain of the runs", "230"},
+       {"repeats", "N",
+        "fgctl sim and each vendor's lockstep run N times, alternated; each row is the run of median cycle", "3"},
+       {"out", "DIR", "output folder", "out/bench-services-<time>"},
+       {"results", "FILE", "rewrite the services section of this page (docs/RESULTS.md)", ""},
+       {"quiet", "", "no progress on stderr", ""}});
   if (!args.parse(argc, argv, first)) return cli::kOk;
   const std::string scenario = args.get("scenario");
   if (!std::ifstream(scenario).good()) {
@@ -270,13 +274,14 @@ int bench_services(int argc, char** argv, int first) {
   auto sim_run = [&](int repeat) {
     progress("fgctl sim (in process)");
     const std::string dir = out_dir + "/sim-" + std::to_string(repeat);
-    const ChildRun sim = run_child("fgctl sim", {fgctl, "sim", "--scenario", scenario, "--quiet", "--out", dir},
-                                   dir + ".log", 600s);
+    const ChildRun sim =
+        run_child("fgctl sim", {fgctl, "sim", "--scenario", scenario, "--quiet", "--out", dir}, dir + ".log", 600s);
     if (sim.exit_code != 0 && sim.exit_code != 4)
       throw std::runtime_error("fgctl sim exited with " + std::to_string(sim.exit_code) + " (see " + dir + ".log)");
     return std::make_pair(sim, read_summary(dir + "/summary.json"));
   };
-  auto dds_run = [&](const std::string& vendor, const std::string& mode, const Variant& variant, const std::string& tag) {
+  auto dds_run = [&](const std::string& vendor, const std::string& mode, const Variant& variant,
+                     const std::string& tag) {
     std::string flags;
     for (const auto& f : variant.flags) flags += " " + f;
     progress("fgctl run --mode " + mode + " --dds-vendor " + vendor + flags);
@@ -285,8 +290,9 @@ int bench_services(int argc, char** argv, int first) {
     r.mode = mode;
     r.variant = variant;
     const std::string dir = out_dir + "/run-" + mode + "-" + vendor + variant.dir_suffix + tag;
-    std::vector<std::string> run_argv = {fgctl, "run", "--scenario", scenario, "--mode", mode, "--dds-vendor", vendor,
-                                         "--domain", std::to_string(domain), "--quiet", "--no-figures", "--out", dir};
+    std::vector<std::string> run_argv = {fgctl,     "run",          "--scenario", scenario,   "--mode",
+                                         mode,      "--dds-vendor", vendor,       "--domain", std::to_string(domain),
+                                         "--quiet", "--no-figures", "--out",      dir};
     run_argv.insert(run_argv.end(), variant.flags.begin(), variant.flags.end());
     const ChildRun child = run_child("fgctl run", run_argv, dir + ".log", 900s);
     r.exit_code = child.exit_code;
@@ -336,7 +342,8 @@ int bench_services(int argc, char** argv, int first) {
   const double step_p50 = bench::median(sim_steps_p50);
   // Each round's figures, for the page: the sims' step p50s and each vendor's cycle p50s.
   std::ostringstream rounds;
-  rounds << "- the " << repeats << " alternated rounds (fgctl sim, then each vendor's lockstep run): in-process step p50";
+  rounds << "- the " << repeats
+         << " alternated rounds (fgctl sim, then each vendor's lockstep run): in-process step p50";
   for (const double p50 : sim_steps_p50) rounds << " " << fixed(p50, 3);
   for (const auto& v : vendors) {
     rounds << "; " << v << " cycle p50";
@@ -354,10 +361,9 @@ int bench_services(int argc, char** argv, int first) {
   for (const auto& r : runs) {
     const auto& timing = r.summary.timing_ms();
     const auto& latency = timing.command_latency();
-    cycle << "| " << r.mode << ", " << r.vendor << r.variant.label << " | "
-          << r.summary.steps() << " | " << r.summary.safety().violations()
-          << " | " << fixed(latency.p50(), 3) << " / " << fixed(latency.p99(), 3) << " / " << fixed(latency.max(), 3)
-          << " | ";
+    cycle << "| " << r.mode << ", " << r.vendor << r.variant.label << " | " << r.summary.steps() << " | "
+          << r.summary.safety().violations() << " | " << fixed(latency.p50(), 3) << " / " << fixed(latency.p99(), 3)
+          << " / " << fixed(latency.max(), 3) << " | ";
     if (timing.has_cycle()) cycle << fixed(timing.cycle().p50(), 3) << " / " << fixed(timing.cycle().p99(), 3);
     else cycle << "– (the plant's timer)";
     cycle << " | " << fixed(latency.p50() - timing.total().p50(), 3) << " | " << fixed(timing.total().p50(), 3) << " | "
@@ -412,15 +418,19 @@ int bench_services(int argc, char** argv, int first) {
   page << "## The services over DDS: the added cycle time and the memory of each service\n\n"
        << "- command: `" << bench::command_line(argc, argv) << "` (generated " << bench::now_text() << ")\n"
        << "- machine: " << bench::describe(machine) << "; shared with other work, so times are noisy\n"
-       << "- scenario: `" << scenario << "`; `fgctl sim`, then `fgctl run` (plant_sim, perception, governor and"
-          " nmpc as separate processes on loopback DDS) per vendor in lockstep, " << repeats << " rounds; then the first"
+       << "- scenario: `" << scenario
+       << "`; `fgctl sim`, then `fgctl run` (plant_sim, perception, governor and"
+          " nmpc as separate processes on loopback DDS) per vendor in lockstep, "
+       << repeats
+       << " rounds; then the first"
           " vendor's once more with the recorder in the normal class and once with the loop in SCHED_FIFO, and once in"
           " real time\n"
        << rounds.str()
        << "- state → command: from the plant state's source time to the command's (both written by their"
           " services on one clock): the governor's whole step over DDS, three hops (state, NMPC request, NMPC"
           " answer). The cycle: from state k's source time to state k + 1's, in lockstep, where the plant steps"
-          " once command k has come, on the DDS thread that delivers it: four hops, and the plant's integration (20 RK4 substeps, counted against DDS"
+          " once command k has come, on the DDS thread that delivers it: four hops, and the plant's integration (20 "
+          "RK4 substeps, counted against DDS"
           " here). DDS adds = the cycle's p50 − the in-process step p50 (`fgctl sim`: governor and NMPC in one"
           " loop). The vendor's own four hops: two round trips of the same request and answer through the vendor's"
           " API alone (build/bench/cyclone_pingpong, fastdds_pingpong; our messages and QoS, each side taking and"
@@ -432,7 +442,8 @@ int bench_services(int argc, char** argv, int first) {
           " conversion and checks); state delivery is the state → command p50 minus the governor step p50\n"
        << "- the recorder (`fgctl run`'s own DDS readers of every topic) runs in SCHED_BATCH, the services in the"
           " class fgctl was started with (in real time, plant_sim and the governor in SCHED_FIFO at 20, as"
-          " `fgctl run --mode realtime` starts them): its wake-ups on every sample never preempt a service of the loop, and it keeps the same"
+          " `fgctl run --mode realtime` starts them): its wake-ups on every sample never preempt a service of the "
+          "loop, and it keeps the same"
           " share of the CPU. The rows \"recorder in the normal class\" and \"loop in SCHED_FIFO\" are the first"
           " vendor's lockstep run again, right after it, with `--recorder-sched normal` and with `--loop-priority 20`"
           " (plant_sim and the governor in SCHED_FIFO, as in real time), for what each setting takes off the cycle"
@@ -449,20 +460,24 @@ int bench_services(int argc, char** argv, int first) {
           " discovery and data encrypted; docs/SECURITY.md) but the `--insecure` rows, each the vendor's lockstep"
           " run again right after its secure one in every round (the rows are each one's run of median cycle);"
           " the security table compares the medians of the rounds\n\n"
-       << cycle.str() << "\n" << beyond.str() << "\n" << (security.empty() ? "" : security + "\n")
-       << (cpu.empty() ? "" : cpu + "\n") << memory.str() << "\n"
+       << cycle.str() << "\n"
+       << beyond.str() << "\n"
+       << (security.empty() ? "" : security + "\n") << (cpu.empty() ? "" : cpu + "\n") << memory.str() << "\n"
        << "| goal | ours | limit | verdict |\n|---|---|---|---|\n"
        << "| DDS adds to the state → command → state cycle, lockstep p50, worst vendor | "
        << (worst_added ? fixed(*worst_added, 3) + " ms" : "–") << " | ≤ " << kAddedCycleGoalMs << " ms | "
-       << (!worst_added                             ? "NOT MEASURED (no lockstep run)"
+       << (!worst_added                        ? "NOT MEASURED (no lockstep run)"
            : *worst_added <= kAddedCycleGoalMs ? "PASS"
                                                : "MISSED by " + fixed(*worst_added - kAddedCycleGoalMs, 3) + " ms")
        << " |\n"
-       << "| peak RSS, largest service | " << fixed(worst_rss, 1) << " MB | ≤ " << kServiceRssLimitMb
-       << " MB | " << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
+       << "| peak RSS, largest service | " << fixed(worst_rss, 1) << " MB | ≤ " << kServiceRssLimitMb << " MB | "
+       << (worst_rss <= kServiceRssLimitMb ? "PASS" : "MISSED") << " |\n";
   bench::write_text_file(out_dir + "/services.md", page.str());
   if (args.has("results")) bench::update_results_page(args.get("results"), "services", page.str());
-  std::cout << cycle.str() << "\n" << beyond.str() << "\n" << (security.empty() ? "" : security + "\n") << (cpu.empty() ? "" : cpu + "\n") << memory.str() << "\noutputs: " << out_dir << "/services.md"
+  std::cout << cycle.str() << "\n"
+            << beyond.str() << "\n"
+            << (security.empty() ? "" : security + "\n") << (cpu.empty() ? "" : cpu + "\n") << memory.str()
+            << "\noutputs: " << out_dir << "/services.md"
             << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
   for (const auto& r : runs) violated = violated || r.summary.safety().violations() > 0;
   return violated ? cli::kSafetyViolated : cli::kOk;

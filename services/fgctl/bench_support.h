@@ -87,7 +87,7 @@ void update_results_page(const std::string& path, const std::string& name, const
 std::string command_line(int argc, char** argv);
 
 void write_text_file(const std::string& path, const std::string& text);  // throws std::runtime_error
-std::string read_text_file(const std::string& path);                      // empty when it cannot be read
+std::string read_text_file(const std::string& path);                     // empty when it cannot be read
 
 // From a run summary: steps where the governor fell back (decisions "fallback_*"), targets reached,
 // and per target the time from its request to reaching r* (reach_tolerance_m), empty if never.
@@ -97,6 +97,6 @@ std::vector<std::optional<double>> reach_times(const record::RunSummary& summary
 std::string format_reach_times(const record::RunSummary& summary);  // "0.00 · 4.35 · never s"
 
 std::string fixed(double value, int decimals);  // printf("%.*f")
-double median(std::vector<double> values);       // of a non-empty list; the mean of the middle two for an even count
+double median(std::vector<double> values);      // of a non-empty list; the mean of the middle two for an even count
 
 }  // namespace fg::fgctl::bench

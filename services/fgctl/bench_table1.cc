@@ -33,12 +33,18 @@ struct PaperColumn {
 constexpr PaperColumn kPaperErgPsc{5.487, 16.675, 0.005, 0.066, 5.482, 16.652, 68};
 std::optional<PaperColumn> paper_fg_nmpc(int horizon) {
   switch (horizon) {
-    case 5: return PaperColumn{9.203, 29.142, 3.715, 23.35, 5.488, 6.182, 55};
-    case 10: return PaperColumn{13.616, 81.342, 8.149, 75.678, 5.466, 6.111, 36};
-    case 15: return PaperColumn{22.273, 255.46, 16.799, 249.78, 5.473, 6.613, 17};
-    case 40: return PaperColumn{58.118, 810.82, 52.599, 805.48, 5.519, 6.24, 4};
-    case 60: return PaperColumn{79.005, 1739.5, 73.49, 1734.2, 5.514, 6.826, 0};
-    default: return std::nullopt;
+    case 5:
+      return PaperColumn{9.203, 29.142, 3.715, 23.35, 5.488, 6.182, 55};
+    case 10:
+      return PaperColumn{13.616, 81.342, 8.149, 75.678, 5.466, 6.111, 36};
+    case 15:
+      return PaperColumn{22.273, 255.46, 16.799, 249.78, 5.473, 6.613, 17};
+    case 40:
+      return PaperColumn{58.118, 810.82, 52.599, 805.48, 5.519, 6.24, 4};
+    case 60:
+      return PaperColumn{79.005, 1739.5, 73.49, 1734.2, 5.514, 6.826, 0};
+    default:
+      return std::nullopt;
   }
 }
 
@@ -49,12 +55,12 @@ struct Column {
   std::string name;  // as the paper's column head
   std::string controller;
   int horizon = 0;
-  record::RunSummary summary;                  // of the first repeat
+  record::RunSummary summary;                    // of the first repeat
   record::Stats total, controller_ms, governor;  // each statistic the median over the repeats
-  long violations = 0;                         // the most in any repeat
-  double peak_rss_mb = 0.0;                    // the most in any repeat
-  double cpu_share = 0.0;                      // CPU ÷ wall time of the runs, the median over the repeats
-  double slowest_step_t = 0.0;                 // the first repeat's slowest step: when, and its SQP iterations
+  long violations = 0;                           // the most in any repeat
+  double peak_rss_mb = 0.0;                      // the most in any repeat
+  double cpu_share = 0.0;                        // CPU ÷ wall time of the runs, the median over the repeats
+  double slowest_step_t = 0.0;                   // the first repeat's slowest step: when, and its SQP iterations
   int slowest_step_iterations = 0;
   std::optional<PaperColumn> paper;
 };
@@ -224,15 +230,17 @@ std::string goal_row(const Goal& g) {
   char text[512];
   std::snprintf(text, sizeof text, "| %s | %.3f ms | ≤ %g ms | %.2f | %.0f× | %s |", g.what.c_str(), g.ours, g.limit,
                 g.ours / g.limit, g.paper / g.ours,
-                pass ? "PASS" : ("MISS by " + fixed(g.ours - g.limit, 3) + " ms (" + fixed(g.ours / g.limit, 2) +
-                                 "× the limit); " + g.bound)
-                                    .c_str());
+                pass ? "PASS"
+                     : ("MISS by " + fixed(g.ours - g.limit, 3) + " ms (" + fixed(g.ours / g.limit, 2) +
+                        "× the limit); " + g.bound)
+                           .c_str());
   return text;
 }
 
 std::string slowest_step_text(const Column& c) {
   return "the slowest step (t = " + fixed(c.slowest_step_t, 2) + " s) took " +
-         std::to_string(c.slowest_step_iterations) + " SQP iterations (limit 15); build/bench/sqp_step_bench gives the time per iteration for each N";
+         std::to_string(c.slowest_step_iterations) +
+         " SQP iterations (limit 15); build/bench/sqp_step_bench gives the time per iteration for each N";
 }
 
 std::string join(const std::vector<std::string>& items, const std::string& separator) {
@@ -276,13 +284,15 @@ int bench_table1(int argc, char** argv, int first) {
   std::filesystem::create_directories(out_dir);
   const bool nmpc_alone = args.has("nmpc-alone");
 
-  const int runs = repeats * (1 + static_cast<int>(horizons.size())) + (nmpc_alone ? static_cast<int>(horizons.size()) : 0);
+  const int runs =
+      repeats * (1 + static_cast<int>(horizons.size())) + (nmpc_alone ? static_cast<int>(horizons.size()) : 0);
   bench::Progress progress("bench table1", runs, !args.has("quiet"));
   int run_index = 0;
   bool rss_per_run = true;
   std::vector<Column> columns;
   columns.push_back(run_column(scenario, "erg-psc", 0, repeats, progress, &run_index, &rss_per_run));
-  for (int n : horizons) columns.push_back(run_column(scenario, "fg-nmpc", n, repeats, progress, &run_index, &rss_per_run));
+  for (int n : horizons)
+    columns.push_back(run_column(scenario, "fg-nmpc", n, repeats, progress, &run_index, &rss_per_run));
   std::vector<Column> alone;
   if (nmpc_alone)
     for (int n : horizons) alone.push_back(run_column(scenario, "nmpc", n, 1, progress, &run_index, &rss_per_run));
@@ -306,7 +316,10 @@ int bench_table1(int argc, char** argv, int first) {
     for (const auto& f : fields) {
       names.push_back(f.name);
       values.push_back(csv_quote(f.text));
-      members.push_back(json_string(f.name) + ": " + (f.text.empty() ? "null" : f.numeric ? f.text : json_string(f.text)));
+      members.push_back(json_string(f.name) + ": " +
+                        (f.text.empty() ? "null"
+                         : f.numeric    ? f.text
+                                        : json_string(f.text)));
     }
     if (i == 0) csv += join(names, ",") + "\n";
     csv += join(values, ",") + "\n";
@@ -317,11 +330,15 @@ int bench_table1(int argc, char** argv, int first) {
 
   // Table I in the paper's shape: one column per scheme, one row per quantity.
   std::ostringstream md;
-  md << "| | " << join([&] {
-    std::vector<std::string> heads;
-    for (const auto& c : columns) heads.push_back(c.name);
-    return heads;
-  }(), " | ") << " |\n|---|";
+  md << "| | "
+     << join(
+            [&] {
+              std::vector<std::string> heads;
+              for (const auto& c : columns) heads.push_back(c.name);
+              return heads;
+            }(),
+            " | ")
+     << " |\n|---|";
   for (std::size_t i = 0; i < columns.size(); ++i) md << "---|";
   md << "\n";
   auto row = [&](const std::string& label, const std::function<std::string(const Column&)>& cell) {
@@ -332,8 +349,10 @@ int bench_table1(int argc, char** argv, int first) {
   auto paper = [](const Column& c, double PaperColumn::*member) {
     return c.paper ? std::optional<double>((*c.paper).*member) : std::nullopt;
   };
-  row("**total** T_ave [ms]", [&](const Column& c) { return ms_cell(c.total.mean(), paper(c, &PaperColumn::t_ave_total)); });
-  row("**total** T_max [ms]", [&](const Column& c) { return ms_cell(c.total.max(), paper(c, &PaperColumn::t_max_total)); });
+  row("**total** T_ave [ms]",
+      [&](const Column& c) { return ms_cell(c.total.mean(), paper(c, &PaperColumn::t_ave_total)); });
+  row("**total** T_max [ms]",
+      [&](const Column& c) { return ms_cell(c.total.max(), paper(c, &PaperColumn::t_max_total)); });
   row("**controller** (PSC or NMPC) T_ave [ms]",
       [&](const Column& c) { return ms_cell(c.controller_ms.mean(), paper(c, &PaperColumn::t_ave_controller)); });
   row("**controller** (PSC or NMPC) T_max [ms]",
@@ -346,16 +365,18 @@ int bench_table1(int argc, char** argv, int first) {
     return fixed(gain_margin_pct(c.summary.cost().j_cum_cl(), j_ref), 0) +
            (c.paper ? " / " + fixed(c.paper->margin_pct, 0) : std::string());
   });
-  row("total p50 / p99 [ms]", [](const Column& c) { return fixed(c.total.p50(), 3) + " / " + fixed(c.total.p99(), 3); });
+  row("total p50 / p99 [ms]",
+      [](const Column& c) { return fixed(c.total.p50(), 3) + " / " + fixed(c.total.p99(), 3); });
   row("governor p50 / p99 [ms]",
       [](const Column& c) { return fixed(c.governor.p50(), 3) + " / " + fixed(c.governor.p99(), 3); });
   row("SQP iterations per step, mean / max", [](const Column& c) {
-    return c.controller == "erg-psc" ? std::string("–")
-                                     : fixed(c.summary.solver_iterations().mean(), 1) + " / " +
-                                           fixed(c.summary.solver_iterations().max(), 0);
+    return c.controller == "erg-psc"
+               ? std::string("–")
+               : fixed(c.summary.solver_iterations().mean(), 1) + " / " + fixed(c.summary.solver_iterations().max(), 0);
   });
   row("fallback steps", [](const Column& c) { return std::to_string(bench::fallback_steps(c.summary)); });
-  row("of them: the OCP not solved (fallback_solver_failed)", [](const Column& c) { return std::to_string(solver_failed_steps(c.summary)); });
+  row("of them: the OCP not solved (fallback_solver_failed)",
+      [](const Column& c) { return std::to_string(solver_failed_steps(c.summary)); });
   row("**violations** (substeps)", [](const Column& c) { return std::to_string(c.violations); });
   row("min clearance [m]", [](const Column& c) { return fixed(c.summary.safety().min_clearance_m(), 3); });
   row("J (31), against v(k)", [](const Column& c) { return fixed(c.summary.cost().j_cum_cl(), 0); });
@@ -404,8 +425,9 @@ int bench_table1(int argc, char** argv, int first) {
   std::ostringstream notes;
   long all_violations = 0;
   for (const auto& c : columns) all_violations += c.violations;
-  notes << "- **Violations:** " << (all_violations == 0 ? "zero in every column and every repeat."
-                                                        : std::to_string(all_violations) + " substeps in all (see the row).")
+  notes << "- **Violations:** "
+        << (all_violations == 0 ? "zero in every column and every repeat."
+                                : std::to_string(all_violations) + " substeps in all (see the row).")
         << "\n";
   if (!fg.empty()) {
     double lo = 1e300, hi = 0.0, p50_lo = 1e300, p50_hi = 0.0;
@@ -416,7 +438,8 @@ int bench_table1(int argc, char** argv, int first) {
       p50_hi = std::max(p50_hi, c->governor.p50());
     }
     notes << "- **Governor against N:** T_ave from " << fixed(lo, 3) << " to " << fixed(hi, 3) << " ms (max ÷ min "
-          << fixed(hi / lo, 2) << "): " << (hi / lo <= 1.5 ? "flat in N, as in the paper" : "not flat in N, unlike the paper")
+          << fixed(hi / lo, 2)
+          << "): " << (hi / lo <= 1.5 ? "flat in N, as in the paper" : "not flat in N, unlike the paper")
           << ". Its work, one DSM over N_FG = " << scenario.governor.prediction_steps
           << " steps from ξ(N|k), does not depend on N; its p50 is " << fixed(p50_lo, 3) << " to " << fixed(p50_hi, 3)
           << " ms. Where the CPU share row is below 100 %, other work on the machine took the core and inflated the"
@@ -424,16 +447,18 @@ int bench_table1(int argc, char** argv, int first) {
     bool rising = true;
     std::vector<std::string> controller_times;
     for (std::size_t i = 0; i < fg.size(); ++i) {
-      controller_times.push_back("N = " + std::to_string(fg[i]->horizon) + ": " + fixed(fg[i]->controller_ms.mean(), 3));
+      controller_times.push_back("N = " + std::to_string(fg[i]->horizon) + ": " +
+                                 fixed(fg[i]->controller_ms.mean(), 3));
       if (i > 0 && fg[i]->controller_ms.mean() < fg[i - 1]->controller_ms.mean()) rising = false;
     }
     const Column& shortest = *fg.front();
     const Column& longest = *fg.back();
-    notes << "- **Controller against N:** T_ave " << join(controller_times, ", ") << " ms: "
-          << (rising ? "rising with N, as in the paper." : "not monotone in N, unlike the paper.");
+    notes << "- **Controller against N:** T_ave " << join(controller_times, ", ")
+          << " ms: " << (rising ? "rising with N, as in the paper." : "not monotone in N, unlike the paper.");
     if (fg.size() > 1)
-      notes << " From N = " << shortest.horizon << " to N = " << longest.horizon << " (" << fixed(1.0 * longest.horizon / shortest.horizon, 1)
-            << "× the stages) T_ave grows " << fixed(longest.controller_ms.mean() / shortest.controller_ms.mean(), 1)
+      notes << " From N = " << shortest.horizon << " to N = " << longest.horizon << " ("
+            << fixed(1.0 * longest.horizon / shortest.horizon, 1) << "× the stages) T_ave grows "
+            << fixed(longest.controller_ms.mean() / shortest.controller_ms.mean(), 1)
             << "× and the SQP iterations per step " << fixed(shortest.summary.solver_iterations().mean(), 1) << " → "
             << fixed(longest.summary.solver_iterations().mean(), 1)
             << "; the QP's Riccati recursion is linear in N. The paper's T_max grows 74× from N = 5 to 60.";
@@ -447,23 +472,26 @@ int bench_table1(int argc, char** argv, int first) {
       if (i > 0 && mi > gain_margin_pct(fg[i - 1]->summary.cost().j_cum_cl(), j_ref) + 1e-9) margin_falls = false;
       if (mi > erg_margin) erg_largest = false;
     }
-    notes << "- **Gain margin (31):** ERG & PSC " << fixed(erg_margin, 0) << " %, " << join(margins, ", ") << ". "
-          << (margin_falls && erg_largest
-                  ? "It falls with N and ERG & PSC's is the largest, as in the paper."
-                  : std::string(margin_falls ? "It falls with N" : "It does not fall monotonically with N") +
-                        (erg_largest ? " and ERG & PSC's is the largest" : " and ERG & PSC's is not the largest") +
-                        ", unlike the paper. (31) measures x and u against the auxiliary reference v(k), not the"
-                        " target: a governor that moves v cautiously keeps x near x̄_v(k) and scores a low J while it"
-                        " makes slow progress, while a scheme that lets v run ahead of x scores a higher J against v even"
-                        " when it reaches the targets sooner. The paper's layout of the obstacles is not given, so its J cannot be"
-                        " matched either; the rows against the target r(k) and the time to reach each target say how"
-                        " fast each scheme delivers the mission.")
-          << "\n";
+    notes
+        << "- **Gain margin (31):** ERG & PSC " << fixed(erg_margin, 0) << " %, " << join(margins, ", ") << ". "
+        << (margin_falls && erg_largest
+                ? "It falls with N and ERG & PSC's is the largest, as in the paper."
+                : std::string(margin_falls ? "It falls with N" : "It does not fall monotonically with N") +
+                      (erg_largest ? " and ERG & PSC's is the largest" : " and ERG & PSC's is not the largest") +
+                      ", unlike the paper. (31) measures x and u against the auxiliary reference v(k), not the"
+                      " target: a governor that moves v cautiously keeps x near x̄_v(k) and scores a low J while it"
+                      " makes slow progress, while a scheme that lets v run ahead of x scores a higher J against v even"
+                      " when it reaches the targets sooner. The paper's layout of the obstacles is not given, so its J "
+                      "cannot be"
+                      " matched either; the rows against the target r(k) and the time to reach each target say how"
+                      " fast each scheme delivers the mission.")
+        << "\n";
     std::vector<std::string> target_costs;
     for (const auto* c : fg)
-      target_costs.push_back("N = " + std::to_string(c->horizon) + ": " + fixed(c->summary.cost().j_cum_cl_target(), 0));
-    notes << "- **Cost against the target r(k):** ERG & PSC " << fixed(columns.front().summary.cost().j_cum_cl_target(), 0)
-          << ", " << join(target_costs, ", ") << ".\n";
+      target_costs.push_back("N = " + std::to_string(c->horizon) + ": " +
+                             fixed(c->summary.cost().j_cum_cl_target(), 0));
+    notes << "- **Cost against the target r(k):** ERG & PSC "
+          << fixed(columns.front().summary.cost().j_cum_cl_target(), 0) << ", " << join(target_costs, ", ") << ".\n";
   }
   // Targets a column did not reach within the tolerance before the next one was requested.
   std::vector<std::string> missed;
@@ -491,7 +519,8 @@ int bench_table1(int argc, char** argv, int first) {
 
   std::ostringstream alone_md;
   if (!alone.empty()) {
-    alone_md << "| N | violations | min clearance [m] | targets reached | time to reach each target | T_ave / T_max NMPC [ms] |\n"
+    alone_md << "| N | violations | min clearance [m] | targets reached | time to reach each target | T_ave / T_max "
+                "NMPC [ms] |\n"
                 "|---|---|---|---|---|---|\n";
     for (const auto& c : alone)
       alone_md << "| " << c.horizon << " | " << c.violations << " | " << fixed(c.summary.safety().min_clearance_m(), 3)
@@ -507,20 +536,25 @@ int bench_table1(int argc, char** argv, int first) {
        << "- machine: " << bench::describe(machine) << "; one thread; shared with other work, so times are noisy\n"
        << "- paper's machine: Intel Core i7-10710U @ 1.10 GHz, one thread\n"
        << "- scenario: `" << scenario.path << "`, " << scenario.duration << " s = " << columns.front().summary.steps()
-       << " steps of " << scenario.governor.sample_time << " s (our layout of Fig. 3; the paper does not give its obstacles)\n"
+       << " steps of " << scenario.governor.sample_time
+       << " s (our layout of Fig. 3; the paper does not give its obstacles)\n"
        << "- times: per control step, wall clock (steady_clock) around the governor and the controller; each statistic"
           " is "
-       << (repeats > 1 ? "the median over " + std::to_string(repeats) + " runs of its column" : std::string("from one run"))
+       << (repeats > 1 ? "the median over " + std::to_string(repeats) + " runs of its column"
+                       : std::string("from one run"))
        << "; a cell reads ours / the paper's (paper ÷ ours)\n"
        << "- gain margin: (J − J_ref) / J of (31) with J_ref the " << ref_name
        << " column (the paper's \"margin for cumulative cost reduction\"; it gives no formula); ours / the paper's\n"
-       << "- memory: " << (rss_per_run ? "peak RSS (getrusage ru_maxrss) of each run, the kernel's high-water mark reset before it"
-                                        : "peak RSS (getrusage ru_maxrss) of the process so far (the reset was not allowed)")
+       << "- memory: "
+       << (rss_per_run ? "peak RSS (getrusage ru_maxrss) of each run, the kernel's high-water mark reset before it"
+                       : "peak RSS (getrusage ru_maxrss) of the process so far (the reset was not allowed)")
        << "\n\n"
-       << table << "\n### Speed goals (docs/RESULTS.md)\n\n" << goal_md.str() << "\n### Where ours differs from the paper, and why\n\n"
+       << table << "\n### Speed goals (docs/RESULTS.md)\n\n"
+       << goal_md.str() << "\n### Where ours differs from the paper, and why\n\n"
        << notes.str();
   if (!alone.empty())
-    page << "\n### The NMPC alone (v = r)\n\nThe paper: \"a pure NMPC law without FG cannot find feasible trajectories for"
+    page << "\n### The NMPC alone (v = r)\n\nThe paper: \"a pure NMPC law without FG cannot find feasible trajectories "
+            "for"
             " the far reference r\", even with N = 60. Ours, applying whatever its solver returns:\n\n"
          << alone_md.str();
   bench::write_text_file(out_dir + "/table1.md", page.str());
@@ -528,7 +562,8 @@ int bench_table1(int argc, char** argv, int first) {
 
   if (args.has("json")) std::cout << json;
   else
-    std::cout << table << "\n" << goal_md.str() << "\noutputs: " << out_dir << "/table1.md, " << out_dir << "/table1.csv"
+    std::cout << table << "\n"
+              << goal_md.str() << "\noutputs: " << out_dir << "/table1.md, " << out_dir << "/table1.csv"
               << (args.has("results") ? ", " + args.get("results") : std::string()) << "\n";
   // The NMPC alone is expected to violate constraints: only the governed columns set the exit code.
   return all_violations == 0 ? cli::kOk : cli::kSafetyViolated;

@@ -30,8 +30,9 @@ DomainOccupancy judge_domain(const std::vector<dds::DiscoveredParticipant>& othe
       ++out.inspectors;
       continue;
     }
-    const bool later_claim = p.identity && p.identity->domain_claim_ns != 0 &&
-                             std::make_tuple(p.identity->domain_claim_ns, p.identity->run_id) > std::make_tuple(claim_ns, run_id);
+    const bool later_claim =
+        p.identity && p.identity->domain_claim_ns != 0 &&
+        std::make_tuple(p.identity->domain_claim_ns, p.identity->run_id) > std::make_tuple(claim_ns, run_id);
     if (later_claim) {
       ++out.later_claims;
       continue;
@@ -47,7 +48,8 @@ DomainChoice claim_domain(dds::ParticipantConfig config, std::optional<int> doma
   DomainChoice choice;
   const int last = config.security.enabled() ? dds::kMaxSecureDomainId : kLastDomain;
   const int from = domain ? *domain : first, to = domain ? *domain : last;
-  if (config.config_file.empty()) config.vendor = dds::Vendor::kCycloneDds;  // a vendor's XML file is for that vendor only
+  if (config.config_file.empty())
+    config.vendor = dds::Vendor::kCycloneDds;  // a vendor's XML file is for that vendor only
   for (int d = from; d <= to; ++d) {
     config.domain_id = d;
     auto participant = dds::Participant::create(config);

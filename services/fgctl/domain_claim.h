@@ -47,8 +47,8 @@ struct DomainChoice {
 
 // `config` names the run (run_id, domain_claim_ns) and its DDS config file. With `domain`: that domain,
 // refused (DomainTakenError) when taken unless `join`; without: the first free domain of
-// first..232 (first..230 with DDS Security in `config`). Discovery is given `settle` on each domain tried. Throws dds::DdsError (vendor
-// failure) and DomainTakenError (every domain taken).
+// first..232 (first..230 with DDS Security in `config`). Discovery is given `settle` on each domain tried. Throws
+// dds::DdsError (vendor failure) and DomainTakenError (every domain taken).
 DomainChoice claim_domain(dds::ParticipantConfig config, std::optional<int> domain, bool join, int first,
                           std::chrono::nanoseconds settle);
 

@@ -57,14 +57,18 @@ FaultSpec parse_one(const std::string& text, const std::vector<std::string>& ser
 
 const char* fault_kind_name(FaultKind kind) {
   switch (kind) {
-    case FaultKind::kKill: return "kill";
-    case FaultKind::kFreeze: return "freeze";
-    case FaultKind::kRestart: return "restart";
+    case FaultKind::kKill:
+      return "kill";
+    case FaultKind::kFreeze:
+      return "freeze";
+    case FaultKind::kRestart:
+      return "restart";
   }
   return "?";
 }
 
-std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts, const std::vector<std::string>& services) {
+std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts,
+                                         const std::vector<std::string>& services) {
   std::vector<FaultSpec> out;
   for (const auto& text : texts) {
     std::stringstream parts(text);
@@ -117,8 +121,8 @@ void FaultInjector::advance(double t) {
         }
       }
     }
-    const bool over = t >= it->begun_at_s + f.duration_s - 1e-9 ||
-                      now - it->begun_at >= std::chrono::duration<double>(f.duration_s);
+    const bool over =
+        t >= it->begun_at_s + f.duration_s - 1e-9 || now - it->begun_at >= std::chrono::duration<double>(f.duration_s);
     if (!over) {
       ++it;
       continue;

@@ -27,7 +27,8 @@ struct FaultSpec {
 
 // Parses every SPEC (each may hold several, separated by commas) for the services named in
 // `services`; throws cli::UsageError naming the bad one.
-std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts, const std::vector<std::string>& services);
+std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts,
+                                         const std::vector<std::string>& services);
 
 // What the injector does to a service; the run's process table provides it.
 struct FaultActions {

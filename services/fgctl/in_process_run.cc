@@ -1,8 +1,8 @@
 #include "services/fgctl/in_process_run.h"
 
-#include "services/common/controllers.h"
 #include "common/geometry/sensed_world.h"
 #include "common/record/run_outputs.h"
+#include "services/common/controllers.h"
 
 #include <memory>
 #include <stdexcept>
@@ -34,8 +34,10 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
                             const std::function<void(int k, int steps)>& progress, const SolveObserver& on_solve) {
   using services::Model;
   if (!services::is_known_controller(controller))
-    throw std::invalid_argument("unknown controller '" + controller + "' (known: " + services::known_controllers() + ")");
-  if (services::controller_uses_nmpc(controller) && horizon < 1) throw std::invalid_argument("NMPC horizon must be >= 1");
+    throw std::invalid_argument("unknown controller '" + controller + "' (known: " + services::known_controllers() +
+                                ")");
+  if (services::controller_uses_nmpc(controller) && horizon < 1)
+    throw std::invalid_argument("NMPC horizon must be >= 1");
   const int run_horizon = services::controller_uses_nmpc(controller) ? horizon : 0;
 
   const services::ControlStack stack(scenario, run_horizon);
@@ -68,7 +70,8 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
   }
   InProcessRun run;
   run.result = control::simulate<Model>(stack.plant, *law, truth, scenario.initial_state, targets, options);
-  run.summary = record::summarize<Model>(scenario, run.result, stack.model, truth, controller, run_horizon, "in-process");
+  run.summary =
+      record::summarize<Model>(scenario, run.result, stack.model, truth, controller, run_horizon, "in-process");
   return run;
 }
 

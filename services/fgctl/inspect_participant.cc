@@ -14,7 +14,10 @@ std::vector<cli::OptionSpec> dds_inspection_options() {
   return {{"domain", "ID", "DDS domain id", "0"},
           {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
           {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
-          {"keystore", "DIR", "DDS Security: the keystore of a secure system (default: $FG_KEYSTORE; fgctl run's own is ~/.cache/fgnmpc/keystore)", ""},
+          {"keystore", "DIR",
+           "DDS Security: the keystore of a secure system (default: $FG_KEYSTORE; fgctl run's own is "
+           "~/.cache/fgnmpc/keystore)",
+           ""},
           {"identity", "NAME", "the keystore's identity to take", "inspector"},
           {"insecure", "", "no DDS Security, even with $FG_KEYSTORE set", ""}};
 }

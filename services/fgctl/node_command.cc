@@ -67,7 +67,8 @@ int list_verb(const CommandLine& line) {
     const auto& c = counts[n.guid_prefix];
     const dds::ParticipantIdentity id = n.identity.value_or(dds::ParticipantIdentity{});
     std::printf("%-12s %-11s %-16s %8s %-16s %7d %7d  %s\n", n.name.empty() ? "?" : n.name.c_str(), n.vendor.c_str(),
-                id.host.empty() ? "?" : id.host.c_str(), id.process_id > 0 ? std::to_string(id.process_id).c_str() : "?",
+                id.host.empty() ? "?" : id.host.c_str(),
+                id.process_id > 0 ? std::to_string(id.process_id).c_str() : "?",
                 n.identity && id.run_id != 0 ? dds::run_id_text(id.run_id).c_str() : "-", c.writers, c.readers,
                 n.guid_prefix.c_str());
   }
@@ -83,7 +84,8 @@ int list_verb(const CommandLine& line) {
 int node_command(int argc, char** argv, int first) {
   const CommandLine line = split_command_line(argc, argv, first);
   if (line.words.empty()) {
-    const bool help = line.options.size() > 1 && (std::string(line.options[1]) == "--help" || std::string(line.options[1]) == "-h");
+    const bool help =
+        line.options.size() > 1 && (std::string(line.options[1]) == "--help" || std::string(line.options[1]) == "-h");
     (help ? std::cout : std::cerr) << kNodeUsage;
     return help ? cli::kOk : cli::kUsage;
   }

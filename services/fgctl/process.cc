@@ -1,18 +1,18 @@
 #include "services/fgctl/process.h"
 
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
-#include <sched.h>
-#include <time.h>
 #include <stdexcept>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 namespace fg::fgctl {
 namespace {
@@ -55,7 +55,8 @@ ChildProcess::ChildProcess(std::string name, const std::vector<std::string>& arg
     if (close_range(3, ~0U, 0) != 0)
       for (int fd = 3; fd < 1024; ++fd) ::close(fd);
     if (sched_setscheduler(0, scheduling.policy, &scheduling.param) != 0) {
-      static const char kWarning[] = "fgctl: could not give this service fgctl's own scheduling class; it keeps SCHED_BATCH\n";
+      static const char kWarning[] =
+          "fgctl: could not give this service fgctl's own scheduling class; it keeps SCHED_BATCH\n";
       [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kWarning, sizeof kWarning - 1);
     }
     execv(args[0], args.data());
@@ -103,7 +104,8 @@ int ChildProcess::stop(std::chrono::milliseconds grace) {
   if (!running()) return exit_code_;
   ::kill(pid_, SIGTERM);
   const auto until = std::chrono::steady_clock::now() + grace;
-  while (running() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (running() && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   if (running()) {
     ::kill(pid_, SIGKILL);
     int status = 0;

@@ -3,12 +3,12 @@
 // SIGTERM, killed if they do not. A child dies with its parent (PR_SET_PDEATHSIG), so not even a
 // `kill -9` of fgctl leaves a service behind. A child starts in the scheduling class fgctl had
 // before enter_batch_scheduling() (SCHED_OTHER, or what the user started fgctl with, e.g. `chrt -f`).
+#include <sys/resource.h>
+#include <sys/types.h>
 #include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
-#include <sys/resource.h>
-#include <sys/types.h>
 #include <vector>
 
 namespace fg::fgctl {
@@ -24,8 +24,8 @@ class ChildProcess {
 
   const std::string& name() const { return name_; }
   pid_t pid() const { return pid_; }
-  bool running();          // false once it exited (and reaped)
-  int exit_code() const;   // after it exited: its code, or 128 + signal
+  bool running();                                      // false once it exited (and reaped)
+  int exit_code() const;                               // after it exited: its code, or 128 + signal
   double peak_rss_mb() const { return peak_rss_mb_; }  // after it exited: its peak resident set
   // SIGTERM, then SIGKILL after `grace`. Returns the exit code.
   int stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));

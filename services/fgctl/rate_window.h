@@ -14,8 +14,8 @@
 namespace fg::fgctl {
 
 struct RateReport {
-  int intervals = 0;      // in the window
-  double rate_hz = 0.0;   // 0 when fewer than one interval
+  int intervals = 0;     // in the window
+  double rate_hz = 0.0;  // 0 when fewer than one interval
   double min_s = 0.0;
   double max_s = 0.0;
   double std_dev_s = 0.0;

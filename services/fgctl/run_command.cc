@@ -16,6 +16,7 @@
 #include "services/fgctl/supervisor.h"
 #include "services/fgctl/topic_tap.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -35,7 +36,6 @@
 #include <set>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 namespace fg::fgctl {
 namespace {
@@ -102,11 +102,12 @@ class FlightCpu {
   // Of the process `name` (a service, or "fgctl": the recorder and the mission).
   std::optional<CpuUsePerStep> per_step(const std::string& name) const {
     const auto a = at_begin_.find(name), b = at_end_.find(name);
-    if (!ended() || to_step_ <= from_step_ || a == at_begin_.end() || b == at_end_.end() || a->second.pid != b->second.pid)
+    if (!ended() || to_step_ <= from_step_ || a == at_begin_.end() || b == at_end_.end() ||
+        a->second.pid != b->second.pid)
       return std::nullopt;
     const double steps = static_cast<double>(to_step_ - from_step_);
     return CpuUsePerStep{1e-6 * static_cast<double>(b->second.use.on_cpu_ns - a->second.use.on_cpu_ns) / steps,
-                   static_cast<double>(b->second.use.context_switches - a->second.use.context_switches) / steps};
+                         static_cast<double>(b->second.use.context_switches - a->second.use.context_switches) / steps};
   }
   std::int64_t steps() const { return ended() ? to_step_ - from_step_ : 0; }
 
@@ -139,8 +140,10 @@ void write_resources(const std::vector<std::unique_ptr<ChildProcess>>& children,
     const auto per_step = flight.per_step(name);
     if (!per_step) return std::string();
     char fields[160];
-    std::snprintf(fields, sizeof fields, "\"flight_steps\": %lld, \"flight_cpu_ms_per_step\": %.4f, \"flight_context_switches_per_step\": %.2f",
-                  static_cast<long long>(flight.steps()), per_step->cpu_ms, per_step->context_switches);
+    std::snprintf(
+        fields, sizeof fields,
+        "\"flight_steps\": %lld, \"flight_cpu_ms_per_step\": %.4f, \"flight_context_switches_per_step\": %.2f",
+        static_cast<long long>(flight.steps()), per_step->cpu_ms, per_step->context_switches);
     return std::string(fields);
   };
   for (std::size_t i = 0; i < children.size(); ++i) {
@@ -208,48 +211,73 @@ void enter_recorder_class(bool batch, const char* progress_prefix, bool quiet) {
 }  // namespace
 
 int run_command(int argc, char** argv, int first) {
-  cli::Args args("fgctl run",
-                 "Flies a scenario with the four services as separate processes over DDS on loopback\n"
-                 "(plant_sim, perception, governor, nmpc), publishes the mission's targets at their times,\n"
-                 "records every topic, stops the services at the end (and on Ctrl-C), and writes the run\n"
-                 "outputs (summary.json, trajectory.csv, record.fgrec, logs/, figures/).",
-                 {{"scenario", "FILE", "scenario file (protobuf text format)", ""},
-                  {"controller", "NAME", "fg-nmpc | nmpc | erg-psc", "fg-nmpc"},
-                  {"horizon", "N", "NMPC horizon N (default: the scenario's)", ""},
-                  {"mode", "MODE", "lockstep | realtime", "lockstep"},
-                  {"out", "DIR", "output folder", "out/run-<scenario>-<controller>-<time>"},
-                  {"domain", "ID", "DDS domain id (default: the first of 0..232 where discovery finds no other participant; said on stderr and in summary.json); a given one that is in use is refused unless --join", ""},
-                  {"join", "", "with --domain: fly there even when another system is on it (its samples, of another run id, are left out)", ""},
-                  {"vehicle", "ID", "the vehicle's id (the key of every topic, passed to every service)", services::kDefaultVehicleId},
-                  {"dds-vendor", "NAME", "vendor of every service and of fgctl ($FG_DDS_VENDOR, else cyclonedds)", ""},
-                  {"plant-vendor", "NAME", "vendor of plant_sim (default: --dds-vendor)", ""},
-                  {"perception-vendor", "NAME", "vendor of perception", ""},
-                  {"governor-vendor", "NAME", "vendor of governor", ""},
-                  {"nmpc-vendor", "NAME", "vendor of nmpc", ""},
-                  {"dds-config", "FILE", "vendor XML config for every process (default: built-in loopback)", ""},
-                  {"keystore", "DIR", "DDS Security (on unless --insecure): every service and fgctl take their identity of keystore DIR, made there with every identity when missing (fgctl security); default: $FG_KEYSTORE, else ~/.cache/fgnmpc/keystore ($XDG_CACHE_HOME), else OUT/keystore", ""},
-                  {"insecure", "", "no DDS Security: any participant on the domain may write the system's topics (for comparison, for tools without credentials, and for mixed vendors, which Debian's Cyclone DDS and Fast DDS cannot run securely together)", ""},
-                  {"nmpc-deadline-ms", "MS", "NMPC deadline per step (default: 5000 lockstep, 0.3 Ts real time: 15 ms for Ts = 50 ms)", ""},
-                  {"sensing-radius", "M", "perception's sensing radius (default: the scenario's; 0 = all)", ""},
-                  {"duration", "S", "fly this long (default: the scenario's duration)", ""},
-                  {"timeout-s", "S", "give up after this much wall-clock time (default: 120 + 10 x duration)", ""},
-                  {"no-figures", "", "do not draw the report's figures", ""},
-                  {"json", "", "print summary.json to stdout instead of the table", ""},
-                  {"quiet", "", "no progress on stderr", ""},
-                  {"log-level", "LEVEL", "the services' log level", "info"},
-                  {"recorder-sched", "CLASS", "scheduling class of fgctl's own threads (the recorder, the mission): batch, whose wake-ups never preempt a service, or normal", "batch"},
-                  {"loop-priority", "P", "SCHED_FIFO priority of the control loop, plant_sim and the governor both (nmpc and perception keep fgctl's class); 0: none (default: 20 real time, 0 lockstep)", ""},
-                  {"restart", "POLICY", "a service other than the plant that exits unasked: on-failure (started again, with a backoff, at most 5 times) or no (the run ends)", "on-failure"},
-                  {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
-                  {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
-                  {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
-                  {"fault", "SPEC", "inject KIND:SERVICE@T[+D], KIND kill | freeze | restart, T simulated s (repeatable)", ""},
-                  {"inject-latency-ms", "A[-B]", "fault injection in the first nmpc: answers A (A..B) ms late", ""},
-                  {"inject-drop", "P", "fault injection in the first nmpc: drop answers with probability P", ""},
-                  {"inject-corrupt", "P:KIND", "fault injection in the first nmpc: corrupt answers (nan | seq | collide)", ""},
-                  {"inject-window", "A[-B]", "the nmpc's injected faults act in simulated time [A, B) s only", ""},
-                  {"inject-seed", "N", "seed of the nmpc's injected faults", ""},
-                  {"late-map", "S", "fault injection in perception: every map version S s late", ""}});
+  cli::Args args(
+      "fgctl run",
+      "Flies a scenario with the four services as separate processes over DDS on loopback\n"
+      "(plant_sim, perception, governor, nmpc), publishes the mission's targets at their times,\n"
+      "records every topic, stops the services at the end (and on Ctrl-C), and writes the run\n"
+      "outputs (summary.json, trajectory.csv, record.fgrec, logs/, figures/).",
+      {{"scenario", "FILE", "scenario file (protobuf text format)", ""},
+       {"controller", "NAME", "fg-nmpc | nmpc | erg-psc", "fg-nmpc"},
+       {"horizon", "N", "NMPC horizon N (default: the scenario's)", ""},
+       {"mode", "MODE", "lockstep | realtime", "lockstep"},
+       {"out", "DIR", "output folder", "out/run-<scenario>-<controller>-<time>"},
+       {"domain", "ID",
+        "DDS domain id (default: the first of 0..232 where discovery finds no other participant; said on stderr and in "
+        "summary.json); a given one that is in use is refused unless --join",
+        ""},
+       {"join", "",
+        "with --domain: fly there even when another system is on it (its samples, of another run id, are left out)",
+        ""},
+       {"vehicle", "ID", "the vehicle's id (the key of every topic, passed to every service)",
+        services::kDefaultVehicleId},
+       {"dds-vendor", "NAME", "vendor of every service and of fgctl ($FG_DDS_VENDOR, else cyclonedds)", ""},
+       {"plant-vendor", "NAME", "vendor of plant_sim (default: --dds-vendor)", ""},
+       {"perception-vendor", "NAME", "vendor of perception", ""},
+       {"governor-vendor", "NAME", "vendor of governor", ""},
+       {"nmpc-vendor", "NAME", "vendor of nmpc", ""},
+       {"dds-config", "FILE", "vendor XML config for every process (default: built-in loopback)", ""},
+       {"keystore", "DIR",
+        "DDS Security (on unless --insecure): every service and fgctl take their identity of keystore DIR, made there "
+        "with every identity when missing (fgctl security); default: $FG_KEYSTORE, else ~/.cache/fgnmpc/keystore "
+        "($XDG_CACHE_HOME), else OUT/keystore",
+        ""},
+       {"insecure", "",
+        "no DDS Security: any participant on the domain may write the system's topics (for comparison, for tools "
+        "without credentials, and for mixed vendors, which Debian's Cyclone DDS and Fast DDS cannot run securely "
+        "together)",
+        ""},
+       {"nmpc-deadline-ms", "MS",
+        "NMPC deadline per step (default: 5000 lockstep, 0.3 Ts real time: 15 ms for Ts = 50 ms)", ""},
+       {"sensing-radius", "M", "perception's sensing radius (default: the scenario's; 0 = all)", ""},
+       {"duration", "S", "fly this long (default: the scenario's duration)", ""},
+       {"timeout-s", "S", "give up after this much wall-clock time (default: 120 + 10 x duration)", ""},
+       {"no-figures", "", "do not draw the report's figures", ""},
+       {"json", "", "print summary.json to stdout instead of the table", ""},
+       {"quiet", "", "no progress on stderr", ""},
+       {"log-level", "LEVEL", "the services' log level", "info"},
+       {"recorder-sched", "CLASS",
+        "scheduling class of fgctl's own threads (the recorder, the mission): batch, whose wake-ups never preempt a "
+        "service, or normal",
+        "batch"},
+       {"loop-priority", "P",
+        "SCHED_FIFO priority of the control loop, plant_sim and the governor both (nmpc and perception keep fgctl's "
+        "class); 0: none (default: 20 real time, 0 lockstep)",
+        ""},
+       {"restart", "POLICY",
+        "a service other than the plant that exits unasked: on-failure (started again, with a backoff, at most 5 "
+        "times) or no (the run ends)",
+        "on-failure"},
+       {"nmpc-replicas", "K", "run K nmpc services (nmpc, nmpc2, ...); the governor takes the first valid answer", "1"},
+       {"degraded-mode", "on|off", "fg-nmpc: ERG+PSC while the NMPC does not answer (governor's default: on)", ""},
+       {"command-timeout-ms", "MS", "plant failsafe after this long without a command", ""},
+       {"fault", "SPEC", "inject KIND:SERVICE@T[+D], KIND kill | freeze | restart, T simulated s (repeatable)", ""},
+       {"inject-latency-ms", "A[-B]", "fault injection in the first nmpc: answers A (A..B) ms late", ""},
+       {"inject-drop", "P", "fault injection in the first nmpc: drop answers with probability P", ""},
+       {"inject-corrupt", "P:KIND", "fault injection in the first nmpc: corrupt answers (nan | seq | collide)", ""},
+       {"inject-window", "A[-B]", "the nmpc's injected faults act in simulated time [A, B) s only", ""},
+       {"inject-seed", "N", "seed of the nmpc's injected faults", ""},
+       {"late-map", "S", "fault injection in perception: every map version S s late", ""}});
   std::vector<char*> rest;
   const std::vector<std::string> fault_texts = take_fault_options(argc, argv, first, &rest);
   if (!args.parse(static_cast<int>(rest.size()) - 1, rest.data(), first)) return cli::kOk;
@@ -257,23 +285,29 @@ int run_command(int argc, char** argv, int first) {
   RunDescription d;
   d.controller = args.get("controller");
   if (!services::is_known_controller(d.controller))
-    throw cli::UsageError("fgctl run: unknown controller '" + d.controller + "' (known: " + services::known_controllers() + ")");
+    throw cli::UsageError("fgctl run: unknown controller '" + d.controller +
+                          "' (known: " + services::known_controllers() + ")");
   d.mode = args.get("mode");
   if (d.mode != "lockstep" && d.mode != "realtime")
     throw cli::UsageError("fgctl run: unknown mode '" + d.mode + "' (known: lockstep, realtime)");
   std::optional<int> requested_domain;
   if (args.has("domain")) {
     requested_domain = args.get_int("domain");
-    if (*requested_domain < 0 || *requested_domain > 232) throw cli::UsageError("fgctl run: --domain must be in 0..232");
+    if (*requested_domain < 0 || *requested_domain > 232)
+      throw cli::UsageError("fgctl run: --domain must be in 0..232");
     if (*requested_domain > dds::kMaxSecureDomainId && !args.has("insecure"))
-      throw cli::UsageError("fgctl run: --domain " + std::to_string(*requested_domain) + ": DDS Security covers domains 0.." +
-                            std::to_string(dds::kMaxSecureDomainId) + " only; take one of those, or add --insecure");
+      throw cli::UsageError("fgctl run: --domain " + std::to_string(*requested_domain) +
+                            ": DDS Security covers domains 0.." + std::to_string(dds::kMaxSecureDomainId) +
+                            " only; take one of those, or add --insecure");
   }
-  if (args.has("insecure") && args.has("keystore")) throw cli::UsageError("fgctl run: --insecure and --keystore: choose one");
-  if (args.has("join") && !requested_domain) throw cli::UsageError("fgctl run: --join needs --domain (the domain to join)");
+  if (args.has("insecure") && args.has("keystore"))
+    throw cli::UsageError("fgctl run: --insecure and --keystore: choose one");
+  if (args.has("join") && !requested_domain)
+    throw cli::UsageError("fgctl run: --join needs --domain (the domain to join)");
   const std::string vehicle = args.get("vehicle");
   if (vehicle.empty() || static_cast<int>(vehicle.size()) > dds::bounds::kMaxVehicleId)
-    throw cli::UsageError("fgctl run: --vehicle must be 1.." + std::to_string(dds::bounds::kMaxVehicleId) + " characters");
+    throw cli::UsageError("fgctl run: --vehicle must be 1.." + std::to_string(dds::bounds::kMaxVehicleId) +
+                          " characters");
   const dds::Vendor base_vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
 
   config::LoadedScenario scenario;
@@ -293,7 +327,8 @@ int run_command(int argc, char** argv, int first) {
   }
   const auto steps = static_cast<std::int64_t>(std::floor(scenario.duration / ts + 1e-9));
   const double timeout_s = args.has("timeout-s") ? args.get_double("timeout-s") : 120.0 + 10.0 * scenario.duration;
-  const std::string out_dir = args.has("out") ? args.get("out") : "out/run-" + scenario.name + "-" + d.controller + "-" + stamp();
+  const std::string out_dir =
+      args.has("out") ? args.get("out") : "out/run-" + scenario.name + "-" + d.controller + "-" + stamp();
   const bool quiet = args.has("quiet");
   const bool recorder_batch = recorder_in_batch_class(args, "fgctl run");
   std::filesystem::create_directories(out_dir + "/logs");
@@ -302,13 +337,18 @@ int run_command(int argc, char** argv, int first) {
   // plus the plant's and the scheduler's jitter, inside the fault suite's bound of 1.5 Ts.
   constexpr double kRealTimeDeadlineFraction = 0.3;
   std::vector<ServicePlan> plan = {
-      {"plant_sim", "fg_plant_sim", vendor_option(args, "plant-vendor", base_vendor), {"--mode", d.mode, "--steps", std::to_string(steps), "--wait-for-readers", "3"}},
+      {"plant_sim",
+       "fg_plant_sim",
+       vendor_option(args, "plant-vendor", base_vendor),
+       {"--mode", d.mode, "--steps", std::to_string(steps), "--wait-for-readers", "3"}},
       {"perception", "fg_perception", vendor_option(args, "perception-vendor", base_vendor), {}},
-      {"governor", "fg_governor", vendor_option(args, "governor-vendor", base_vendor),
+      {"governor",
+       "fg_governor",
+       vendor_option(args, "governor-vendor", base_vendor),
        {"--controller", d.controller, "--horizon", std::to_string(d.horizon), "--nmpc-deadline-ms",
         args.has("nmpc-deadline-ms") ? args.get("nmpc-deadline-ms")
-        : d.mode == "lockstep"         ? "5000"
-                                       : std::to_string(kRealTimeDeadlineFraction * ts * 1e3)}},
+        : d.mode == "lockstep"       ? "5000"
+                                     : std::to_string(kRealTimeDeadlineFraction * ts * 1e3)}},
       {"nmpc", "fg_nmpc", vendor_option(args, "nmpc-vendor", base_vendor), {}}};
   if (args.has("sensing-radius")) {
     plan[1].extra.push_back("--sensing-radius");
@@ -317,8 +357,10 @@ int run_command(int argc, char** argv, int first) {
   forward(args, "command-timeout-ms", &plan[0].extra);
   forward(args, "late-map", &plan[1].extra);
   forward(args, "degraded-mode", &plan[2].extra);
-  if (args.has("inject-window") && !args.has("inject-latency-ms") && !args.has("inject-drop") && !args.has("inject-corrupt"))
-    throw cli::UsageError("fgctl run: --inject-window bounds --inject-latency-ms, --inject-drop or --inject-corrupt; none is given");
+  if (args.has("inject-window") && !args.has("inject-latency-ms") && !args.has("inject-drop") &&
+      !args.has("inject-corrupt"))
+    throw cli::UsageError(
+        "fgctl run: --inject-window bounds --inject-latency-ms, --inject-drop or --inject-corrupt; none is given");
   // Real time: the plant's clock and the governor's step ahead of whatever else the machine runs, so
   // that the command gap is the system's and not a queue for the CPU; the NMPC, whose lateness is
   // the governor's to handle (Algorithm 1, lines 30-40), and perception keep fgctl's class. Both at
@@ -331,15 +373,18 @@ int run_command(int argc, char** argv, int first) {
     plan[0].extra.insert(plan[0].extra.end(), {"--rt-priority", std::to_string(loop_priority)});
     plan[2].extra.insert(plan[2].extra.end(), {"--rt-priority", std::to_string(loop_priority)});
   }
-  for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-window", "inject-seed"}) forward(args, name, &plan[3].extra);
+  for (const char* name : {"inject-latency-ms", "inject-drop", "inject-corrupt", "inject-window", "inject-seed"})
+    forward(args, name, &plan[3].extra);
   const std::string restart = args.get("restart");
-  if (restart != "on-failure" && restart != "no") throw cli::UsageError("fgctl run: --restart: '" + restart + "' (known: on-failure, no)");
+  if (restart != "on-failure" && restart != "no")
+    throw cli::UsageError("fgctl run: --restart: '" + restart + "' (known: on-failure, no)");
   RestartPolicy restart_policy;
   restart_policy.on_failure = restart == "on-failure";
   const int replicas = args.get_int("nmpc-replicas");
   if (replicas < 1 || replicas > 8) throw cli::UsageError("fgctl run: --nmpc-replicas must be in 1..8");
   for (int i = 2; i <= replicas; ++i) plan.push_back({"nmpc" + std::to_string(i), "fg_nmpc", plan[3].vendor, {}});
-  if (!services::controller_uses_nmpc(d.controller)) plan.erase(plan.begin() + 3, plan.end());  // the nmpc and its replicas
+  if (!services::controller_uses_nmpc(d.controller))
+    plan.erase(plan.begin() + 3, plan.end());  // the nmpc and its replicas
   std::vector<std::string> service_names;
   for (const auto& s : plan) service_names.push_back(s.name);
   // DDS Security, unless --insecure: each service takes the identity of its binary (fg_nmpc: nmpc,
@@ -349,8 +394,9 @@ int run_command(int argc, char** argv, int first) {
   if (secure) {
     for (const auto& s : plan)
       if (s.vendor != base_vendor)
-        throw cli::UsageError("fgctl run: DDS Security needs every service on one vendor: Debian's Cyclone DDS and Fast DDS "
-                              "fail each other's secure handshake (docs/SECURITY.md); add --insecure to fly mixed vendors without it");
+        throw cli::UsageError(
+            "fgctl run: DDS Security needs every service on one vendor: Debian's Cyclone DDS and Fast DDS "
+            "fail each other's secure handshake (docs/SECURITY.md); add --insecure to fly mixed vendors without it");
     keystore = args.has("keystore") ? args.get("keystore") : dds::default_keystore_dir();
     if (keystore.empty()) keystore = out_dir + "/keystore";
     dds::create_system_keystore(keystore);
@@ -394,7 +440,8 @@ int run_command(int argc, char** argv, int first) {
   d.domain_id = domain;
   if (!quiet) {
     for (const auto& passed : claim.passed_over) std::fprintf(stderr, "run: passed over %s\n", passed.c_str());
-    for (const auto& other : claim.joined) std::fprintf(stderr, "run: --join: domain %d already holds %s\n", domain, other.c_str());
+    for (const auto& other : claim.joined)
+      std::fprintf(stderr, "run: --join: domain %d already holds %s\n", domain, other.c_str());
     std::fprintf(stderr, "run: domain %d, run %s, vehicle %s\n", domain, d.run_id.c_str(), vehicle.c_str());
   }
   TopicTap tap(*participant, vehicle);
@@ -402,8 +449,8 @@ int run_command(int argc, char** argv, int first) {
   std::set<int> run_pids = {static_cast<int>(getpid())};
   // When to ask discovery again who is on the domain: for a writer not known yet, and every 500 ms.
   auto learn_unknown_at = Clock::now(), learn_all_at = Clock::now();
-  auto target_writer =
-      participant->writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched, services::target_qos_options());
+  auto target_writer = participant->writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched,
+                                                                 services::target_qos_options());
 
   record::RecordHeader header;
   header.set_format_version(record::kRecordFormatVersion);
@@ -458,15 +505,26 @@ int run_command(int argc, char** argv, int first) {
   std::vector<int> starts(plan.size(), 0);
   auto start = [&](std::size_t i) {
     const ServicePlan& s = plan[i];
-    std::vector<std::string> argv_child = {bin + "/" + s.binary, "--scenario", scenario.path, "--domain",
-                                           std::to_string(domain), "--dds-vendor", dds::vendor_name(s.vendor),
-                                           "--log-level", args.get("log-level"), "--vehicle", vehicle, "--run-id", d.run_id};
+    std::vector<std::string> argv_child = {bin + "/" + s.binary,
+                                           "--scenario",
+                                           scenario.path,
+                                           "--domain",
+                                           std::to_string(domain),
+                                           "--dds-vendor",
+                                           dds::vendor_name(s.vendor),
+                                           "--log-level",
+                                           args.get("log-level"),
+                                           "--vehicle",
+                                           vehicle,
+                                           "--run-id",
+                                           d.run_id};
     if (args.has("dds-config")) {
       argv_child.push_back("--dds-config");
       argv_child.push_back(args.get("dds-config"));
     }
     argv_child.insert(argv_child.end(), s.extra.begin(), s.extra.end());
-    const std::string log = out_dir + "/logs/" + s.name + (starts[i] > 0 ? "." + std::to_string(starts[i]) : "") + ".log";
+    const std::string log =
+        out_dir + "/logs/" + s.name + (starts[i] > 0 ? "." + std::to_string(starts[i]) : "") + ".log";
     ++starts[i];
     auto child = std::make_unique<ChildProcess>(s.name, argv_child, log);
     run_pids.insert(child->pid());
@@ -474,7 +532,8 @@ int run_command(int argc, char** argv, int first) {
   };
   for (std::size_t i = 0; i < plan.size(); ++i) children.push_back(start(i));
   auto index_of = [&](const std::string& service) {
-    return static_cast<std::size_t>(std::find(service_names.begin(), service_names.end(), service) - service_names.begin());
+    return static_cast<std::size_t>(std::find(service_names.begin(), service_names.end(), service) -
+                                    service_names.begin());
   };
   FaultInjector injector(
       faults,
@@ -519,7 +578,8 @@ int run_command(int argc, char** argv, int first) {
     else if (std::chrono::duration<double>(Clock::now() - started).count() > timeout_s) stopped_because = "timed out";
     const double flight_s = static_cast<double>(std::max<std::int64_t>(k, 0)) * ts;
     for (auto& child : children) {
-      if (!stopped_because.empty() || child->running() || injector.is_down(child->name()) || supervisor.waiting(child->name()))
+      if (!stopped_because.empty() || child->running() || injector.is_down(child->name()) ||
+          supervisor.waiting(child->name()))
         continue;
       if (child->name() == "plant_sim") {  // the vehicle: its exit ends the flight
         if (child->exit_code() == 0) {
@@ -532,7 +592,9 @@ int run_command(int argc, char** argv, int first) {
         const bool again = supervisor.exited(child->name(), child->exit_code(), flight_s, Clock::now());
         std::fprintf(stderr, "run: t = %.2f s: %s %s%s\n", flight_s, child->name().c_str(),
                      Supervisor::describe_exit(child->exit_code()).c_str(),
-                     again ? "; starting it again" : restart_policy.on_failure ? "; restart limit reached" : "");
+                     again                       ? "; starting it again"
+                     : restart_policy.on_failure ? "; restart limit reached"
+                                                 : "");
         if (!again) stopped_because = child->name() + " " + Supervisor::describe_exit(child->exit_code());
       }
     }
@@ -540,18 +602,22 @@ int run_command(int argc, char** argv, int first) {
       const std::size_t i = index_of(service);
       children[i] = start(i);
       supervisor.restarted(service, flight_s);
-      if (!quiet) std::fprintf(stderr, "run: t = %.2f s: %s started again (pid %d)\n", flight_s, service.c_str(), children[i]->pid());
+      if (!quiet)
+        std::fprintf(stderr, "run: t = %.2f s: %s started again (pid %d)\n", flight_s, service.c_str(),
+                     children[i]->pid());
     }
     if (!quiet && Clock::now() - last_progress > 1s) {
       last_progress = Clock::now();
       std::fprintf(stderr, "run: t = %6.2f s of %.2f s (step %lld/%lld), %llu samples recorded\n",
-                   std::max<double>(0.0, static_cast<double>(k) * ts), scenario.duration, static_cast<long long>(std::max<std::int64_t>(k, 0)),
-                   static_cast<long long>(steps), static_cast<unsigned long long>(recorder.total()));
+                   std::max<double>(0.0, static_cast<double>(k) * ts), scenario.duration,
+                   static_cast<long long>(std::max<std::int64_t>(k, 0)), static_cast<long long>(steps),
+                   static_cast<unsigned long long>(recorder.total()));
     }
   }
   // The last step's command and status, then stop everyone.
   const auto settle_until = Clock::now() + (stopped_because == "completed" ? 1000ms : 200ms);
-  while (Clock::now() < settle_until && !(run.has_command(steps) && run.has_status(steps))) tap.wait_and_drain(10ms, sink);
+  while (Clock::now() < settle_until && !(run.has_command(steps) && run.has_status(steps)))
+    tap.wait_and_drain(10ms, sink);
   // Who wrote what was recorded, while the services are still there: Fast DDS may name a service's
   // participant to fgctl only after its first samples came (a service just restarted).
   for (const auto give_up = Clock::now() + 2s;;) {
@@ -574,7 +640,9 @@ int run_command(int argc, char** argv, int first) {
     for (const auto& [topic, count] : recorder.counts()) counts += " " + topic + " " + std::to_string(count);
     std::fprintf(stderr, "run: recorded%s\n", counts.c_str());
     for (const auto& [topic, count] : tap.rejected())
-      if (count > 0) std::fprintf(stderr, "run: %llu malformed samples rejected on %s\n", static_cast<unsigned long long>(count), topic.c_str());
+      if (count > 0)
+        std::fprintf(stderr, "run: %llu malformed samples rejected on %s\n", static_cast<unsigned long long>(count),
+                     topic.c_str());
   }
   if (run.contiguous_steps() < 0) {
     std::cerr << "fgctl run: no plant state was received (" << stopped_because << "); see " << out_dir << "/logs/\n";
@@ -591,10 +659,12 @@ int run_command(int argc, char** argv, int first) {
   }
   d.other_run_samples = static_cast<std::int64_t>(tap.other_run());
   if (d.other_run_samples > 0)
-    std::cerr << "fgctl run: " << d.other_run_samples << " samples of another run on domain " << domain << " left out\n";
+    std::cerr << "fgctl run: " << d.other_run_samples << " samples of another run on domain " << domain
+              << " left out\n";
   const record::RunSummary summary = write_run_outputs(run, scenario, d, out_dir, supervisor.events());
   if (run.foreign_states() > 0)
-    std::cerr << "fgctl run: " << run.foreign_states() << " recorded plant states were not the plant's (seq or sim time "
+    std::cerr << "fgctl run: " << run.foreign_states()
+              << " recorded plant states were not the plant's (seq or sim time "
               << "outside the run): someone else writes fg/plant/state on domain " << domain << "; left out\n";
   if (!args.has("no-figures")) write_figures(out_dir, quiet);
   print_run(summary, out_dir, args.has("json"));
@@ -602,8 +672,9 @@ int run_command(int argc, char** argv, int first) {
     std::cerr << "fgctl run: incomplete run (" << stopped_because << "): " << run.contiguous_steps() << " of " << steps
               << " steps; outputs cover what was recorded\n";
     if (run.last_state() > run.contiguous_steps() + 1)
-      std::cerr << "fgctl run: the record lacks plant state " << run.contiguous_steps() + 1 << " but holds later ones, up to "
-                << run.last_state() << ": the recorder fell further behind the loop than its writers keep samples for\n";
+      std::cerr << "fgctl run: the record lacks plant state " << run.contiguous_steps() + 1
+                << " but holds later ones, up to " << run.last_state()
+                << ": the recorder fell further behind the loop than its writers keep samples for\n";
     return services::stop_requested() ? 130 : cli::kFailure;
   }
   if (summary.safety().commands_outside_limits() > 0)
@@ -618,25 +689,31 @@ int run_command(int argc, char** argv, int first) {
 namespace fg::fgctl {
 
 int record_command(int argc, char** argv, int first) {
-  cli::Args args("fgctl record",
-                 "Joins a running system and records every fg/ topic into a record file until Ctrl-C or\n"
-                 "--duration. `fgctl report` rebuilds a run's outputs from it when it holds the scenario.",
-                 {{"out", "FILE", "record file to write", ""},
-                  {"scenario", "FILE", "the scenario the system runs (stored in the record for `fgctl report`)", ""},
-                  {"controller", "NAME", "stored in the record header", "fg-nmpc"},
-                  {"horizon", "N", "stored in the record header", "5"},
-                  {"mode", "MODE", "stored in the record header", "lockstep"},
-                  {"domain", "ID", "DDS domain id", "0"},
-                  {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
-                  {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
-                  {"vehicle", "ID", "vehicle id", services::kDefaultVehicleId},
-                  {"keystore", "DIR", "DDS Security: the keystore of a secure system (default: $FG_KEYSTORE)", ""},
-                  {"identity", "NAME", "the keystore's identity to take", "recorder"},
-                  {"insecure", "", "no DDS Security, even with $FG_KEYSTORE set", ""},
-                  {"duration", "S", "stop after this many seconds (default: until Ctrl-C)", ""},
-                  {"until-flight-ends", "", "stop once the record holds the scenario's last plant state and 1 s more (needs --scenario; --duration still bounds it)", ""},
-                  {"recorder-sched", "CLASS", "scheduling class of the recorder: batch, whose wake-ups never preempt the system it records, or normal", "batch"},
-                  {"quiet", "", "no progress on stderr", ""}});
+  cli::Args args(
+      "fgctl record",
+      "Joins a running system and records every fg/ topic into a record file until Ctrl-C or\n"
+      "--duration. `fgctl report` rebuilds a run's outputs from it when it holds the scenario.",
+      {{"out", "FILE", "record file to write", ""},
+       {"scenario", "FILE", "the scenario the system runs (stored in the record for `fgctl report`)", ""},
+       {"controller", "NAME", "stored in the record header", "fg-nmpc"},
+       {"horizon", "N", "stored in the record header", "5"},
+       {"mode", "MODE", "stored in the record header", "lockstep"},
+       {"domain", "ID", "DDS domain id", "0"},
+       {"dds-vendor", "NAME", "cyclonedds | fastdds ($FG_DDS_VENDOR, else cyclonedds)", ""},
+       {"dds-config", "FILE", "vendor XML config (default: built-in loopback)", ""},
+       {"vehicle", "ID", "vehicle id", services::kDefaultVehicleId},
+       {"keystore", "DIR", "DDS Security: the keystore of a secure system (default: $FG_KEYSTORE)", ""},
+       {"identity", "NAME", "the keystore's identity to take", "recorder"},
+       {"insecure", "", "no DDS Security, even with $FG_KEYSTORE set", ""},
+       {"duration", "S", "stop after this many seconds (default: until Ctrl-C)", ""},
+       {"until-flight-ends", "",
+        "stop once the record holds the scenario's last plant state and 1 s more (needs --scenario; --duration still "
+        "bounds it)",
+        ""},
+       {"recorder-sched", "CLASS",
+        "scheduling class of the recorder: batch, whose wake-ups never preempt the system it records, or normal",
+        "batch"},
+       {"quiet", "", "no progress on stderr", ""}});
   if (!args.parse(argc, argv, first)) return cli::kOk;
   if (!args.has("out")) throw cli::UsageError("fgctl record: --out FILE is required (see --help)");
   if (args.has("until-flight-ends") && !args.has("scenario"))
@@ -670,7 +747,8 @@ int record_command(int argc, char** argv, int first) {
   pc.vendor = dds::resolve_vendor(args.has("dds-vendor") ? args.get("dds-vendor") : "");
   pc.config_file = args.get("dds-config");
   pc.name = "fgctl-record";
-  if (args.has("insecure") && args.has("keystore")) throw cli::UsageError("fgctl record: --insecure and --keystore: choose one");
+  if (args.has("insecure") && args.has("keystore"))
+    throw cli::UsageError("fgctl record: --insecure and --keystore: choose one");
   const std::string keystore = args.has("keystore") ? args.get("keystore") : dds::env_keystore_dir();
   if (!keystore.empty() && !args.has("insecure")) pc.security = dds::identity_files(keystore, args.get("identity"));
   header.set_domain_id(pc.domain_id);
@@ -691,11 +769,14 @@ int record_command(int argc, char** argv, int first) {
   const auto started = Clock::now();
   auto last_progress = started;
   std::optional<Clock::time_point> flight_ended_at;
-  while (!services::stop_requested() && (duration < 0 || std::chrono::duration<double>(Clock::now() - started).count() < duration)) {
+  while (!services::stop_requested() &&
+         (duration < 0 || std::chrono::duration<double>(Clock::now() - started).count() < duration)) {
     tap.wait_and_drain(50ms, sink);
     if (last_step >= 0 && !flight_ended_at && run.last_state() >= last_step) {
       flight_ended_at = Clock::now();
-      if (!quiet) std::fprintf(stderr, "record: the plant's last state (step %lld) is recorded; 1 s more\n", static_cast<long long>(last_step));
+      if (!quiet)
+        std::fprintf(stderr, "record: the plant's last state (step %lld) is recorded; 1 s more\n",
+                     static_cast<long long>(last_step));
     }
     if (flight_ended_at && Clock::now() - *flight_ended_at > 1s) break;
     if (!quiet && Clock::now() - last_progress > 1s) {

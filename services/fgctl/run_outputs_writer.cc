@@ -5,19 +5,20 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <vector>
-#include <iostream>
-#include <unistd.h>
 
 namespace fg::fgctl {
 
 std::string vendor_label(const record::RecordHeader& header) {
   std::string first, all;
   bool mixed = false;
-  for (const auto& [service, vendor] : std::map<std::string, std::string>(header.vendors().begin(), header.vendors().end())) {
+  for (const auto& [service, vendor] :
+       std::map<std::string, std::string>(header.vendors().begin(), header.vendors().end())) {
     if (service == "fgctl") continue;
     if (first.empty()) first = vendor;
     mixed = mixed || vendor != first;
@@ -74,7 +75,8 @@ bool write_figures(const std::string& out_dir, bool quiet) {
     std::cerr << "report: scripts/report.py not found (set FG_REPORT_SCRIPT); no figures\n";
     return false;
   }
-  const std::string command = "/usr/bin/python3 '" + script + "' '" + out_dir + "' --quiet" + (quiet ? " > /dev/null" : "");
+  const std::string command =
+      "/usr/bin/python3 '" + script + "' '" + out_dir + "' --quiet" + (quiet ? " > /dev/null" : "");
   const int status = std::system(command.c_str());
   if (status != 0) {
     std::cerr << "report: " << script << " failed (status " << status << "); no figures\n";

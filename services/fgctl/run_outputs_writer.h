@@ -22,7 +22,7 @@ struct RunDescription {
   int domain_id = 0;
   std::string vehicle_id;
   std::int64_t other_run_samples = 0;
-  std::string dds_security;  // RunSummary.dds_security
+  std::string dds_security;                            // RunSummary.dds_security
   std::vector<record::ForeignWriter> foreign_writers;  // RunSummary.foreign_writers
 };
 

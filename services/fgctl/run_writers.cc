@@ -22,8 +22,7 @@ void RunWriters::learn(const std::vector<dds::DiscoveredParticipant>& participan
     if (p.identity)
       who += ", pid " + std::to_string(p.identity->process_id) + " on " + p.identity->host + ", run " +
              dds::run_id_text(p.identity->run_id);
-    else
-      who += ", not an fgnmpc participant";
+    else who += ", not an fgnmpc participant";
     strangers_[p.guid_prefix] = who + ")";
   }
 }
@@ -48,9 +47,9 @@ std::vector<RunWriters::Foreign> RunWriters::foreign() const {
     const auto& [topic, prefix] = key;
     if (own_.count(prefix) != 0) continue;
     const auto stranger = strangers_.find(prefix);
-    out.push_back({topic,
-                   stranger != strangers_.end() ? stranger->second : "participant " + prefix + ", never seen in discovery",
-                   n});
+    out.push_back(
+        {topic, stranger != strangers_.end() ? stranger->second : "participant " + prefix + ", never seen in discovery",
+         n});
   }
   return out;
 }

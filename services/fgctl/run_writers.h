@@ -42,10 +42,10 @@ class RunWriters {
 
  private:
   std::uint64_t run_id_;
-  std::set<std::string> own_;                    // GUID prefixes of the run's participants
-  std::map<std::string, std::string> strangers_;  // GUID prefix -> the participant in words
+  std::set<std::string> own_;                                            // GUID prefixes of the run's participants
+  std::map<std::string, std::string> strangers_;                         // GUID prefix -> the participant in words
   std::map<std::pair<std::string, std::string>, std::int64_t> samples_;  // (topic, GUID prefix) -> count
-  std::set<std::string> seen_;  // GUID prefixes that wrote
+  std::set<std::string> seen_;                                           // GUID prefixes that wrote
 };
 
 }  // namespace fg::fgctl

@@ -54,7 +54,8 @@ int create_identity_verb(const CommandLine& line) {
   if (!args.parse(static_cast<int>(line.options.size()), const_cast<char**>(line.options.data()), 1)) return cli::kOk;
   if (line.words.size() != 3) throw cli::UsageError("fgctl security create-identity: expected DIR NAME");
   dds::Grants grants = dds::system_grants(line.words[2]);
-  if (args.has("publish") || args.has("subscribe")) grants = {topic_list(args.get("publish")), topic_list(args.get("subscribe"))};
+  if (args.has("publish") || args.has("subscribe"))
+    grants = {topic_list(args.get("publish")), topic_list(args.get("subscribe"))};
   if (grants.publish.empty() && grants.subscribe.empty())
     throw cli::UsageError("fgctl security create-identity: '" + line.words[2] +
                           "' is not an identity of the system; give --publish and/or --subscribe");
@@ -68,7 +69,8 @@ int create_identity_verb(const CommandLine& line) {
 int security_command(int argc, char** argv, int first) {
   const CommandLine line = split_command_line(argc, argv, first);
   if (line.words.empty()) {
-    const bool help = line.options.size() > 1 && (std::string(line.options[1]) == "--help" || std::string(line.options[1]) == "-h");
+    const bool help =
+        line.options.size() > 1 && (std::string(line.options[1]) == "--help" || std::string(line.options[1]) == "-h");
     (help ? std::cout : std::cerr) << kSecurityUsage;
     return help ? cli::kOk : cli::kUsage;
   }

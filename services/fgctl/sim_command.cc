@@ -1,8 +1,8 @@
 #include "services/fgctl/sim_command.h"
 
+#include "services/common/controllers.h"
 #include "services/fgctl/in_process_run.h"
 #include "services/fgctl/summary_table.h"
-#include "services/common/controllers.h"
 
 #include "common/cli/args.h"
 #include "common/config/scenario.h"
@@ -10,12 +10,12 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <unistd.h>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <functional>
 #include <iostream>
-#include <unistd.h>
 
 namespace fg::fgctl {
 namespace {
@@ -54,7 +54,9 @@ int sim_command(int argc, char** argv, int first) {
     std::cerr << "fgctl sim: " << e.what() << '\n';
     return cli::kBadInput;
   }
-  const int horizon = !services::controller_uses_nmpc(controller_name) ? 0 : args.has("horizon") ? args.get_int("horizon") : scenario.nmpc.horizon;
+  const int horizon = !services::controller_uses_nmpc(controller_name) ? 0
+                      : args.has("horizon")                            ? args.get_int("horizon")
+                                                                       : scenario.nmpc.horizon;
   if (services::controller_uses_nmpc(controller_name) && (horizon < 1 || horizon > config::kMaxHorizon))
     throw cli::UsageError("fgctl sim: --horizon must be in 1.." + std::to_string(config::kMaxHorizon));
   const std::string out_dir = args.has("out") ? args.get("out") : default_out_dir(scenario.name, controller_name);

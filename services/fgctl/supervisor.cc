@@ -10,7 +10,8 @@ std::string Supervisor::describe_exit(int exit_code) {
   if (exit_code > 128 && exit_code < 128 + 65) {
     const int signal_number = exit_code - 128;
     const char* name = sigabbrev_np(signal_number);
-    return "killed by signal " + std::to_string(signal_number) + (name ? std::string(" (SIG") + name + ")" : std::string());
+    return "killed by signal " + std::to_string(signal_number) +
+           (name ? std::string(" (SIG") + name + ")" : std::string());
   }
   return "exited with code " + std::to_string(exit_code);
 }

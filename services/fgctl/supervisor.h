@@ -21,8 +21,8 @@ struct RestartPolicy {
 
 struct ServiceEvent {
   std::string service;
-  std::string exit;      // "exited with code 1", "killed by signal 9 (SIGKILL)"
-  double at_s = 0.0;     // the flight's time when the exit was seen
+  std::string exit;                      // "exited with code 1", "killed by signal 9 (SIGKILL)"
+  double at_s = 0.0;                     // the flight's time when the exit was seen
   std::optional<double> restarted_at_s;  // the flight's time of the restart, if one was made
 };
 
@@ -44,9 +44,9 @@ class Supervisor {
 
  private:
   RestartPolicy policy_;
-  std::map<std::string, int> restarts_;                 // per service, made so far
-  std::map<std::string, Clock::time_point> pending_;    // service -> when its restart is due
-  std::map<std::string, std::size_t> open_event_;       // service -> its event awaiting the restart
+  std::map<std::string, int> restarts_;               // per service, made so far
+  std::map<std::string, Clock::time_point> pending_;  // service -> when its restart is due
+  std::map<std::string, std::size_t> open_event_;     // service -> its event awaiting the restart
   std::vector<ServiceEvent> events_;
 };
 

@@ -96,14 +96,22 @@ std::string unknown_topic_message(const std::string& name) {
 std::unique_ptr<TopicReader> open_topic_reader(dds::Participant& participant, const TopicEntry& topic,
                                                const std::string& vehicle_id) {
   switch (topic.type) {
-    case dds::TypeId::kPlantState: return std::make_unique<TypedTopicReader<dds::PlantState>>(participant, topic, vehicle_id);
-    case dds::TypeId::kControlCommand: return std::make_unique<TypedTopicReader<dds::ControlCommand>>(participant, topic, vehicle_id);
-    case dds::TypeId::kTargetReference: return std::make_unique<TypedTopicReader<dds::TargetReference>>(participant, topic, vehicle_id);
-    case dds::TypeId::kObstacleMap: return std::make_unique<TypedTopicReader<dds::ObstacleMap>>(participant, topic, vehicle_id);
-    case dds::TypeId::kNmpcRequest: return std::make_unique<TypedTopicReader<dds::NmpcRequest>>(participant, topic, vehicle_id);
-    case dds::TypeId::kNmpcSolution: return std::make_unique<TypedTopicReader<dds::NmpcSolution>>(participant, topic, vehicle_id);
-    case dds::TypeId::kGovernorStatus: return std::make_unique<TypedTopicReader<dds::GovernorStatus>>(participant, topic, vehicle_id);
-    case dds::TypeId::kSafetyStatus: return std::make_unique<TypedTopicReader<dds::SafetyStatus>>(participant, topic, vehicle_id);
+    case dds::TypeId::kPlantState:
+      return std::make_unique<TypedTopicReader<dds::PlantState>>(participant, topic, vehicle_id);
+    case dds::TypeId::kControlCommand:
+      return std::make_unique<TypedTopicReader<dds::ControlCommand>>(participant, topic, vehicle_id);
+    case dds::TypeId::kTargetReference:
+      return std::make_unique<TypedTopicReader<dds::TargetReference>>(participant, topic, vehicle_id);
+    case dds::TypeId::kObstacleMap:
+      return std::make_unique<TypedTopicReader<dds::ObstacleMap>>(participant, topic, vehicle_id);
+    case dds::TypeId::kNmpcRequest:
+      return std::make_unique<TypedTopicReader<dds::NmpcRequest>>(participant, topic, vehicle_id);
+    case dds::TypeId::kNmpcSolution:
+      return std::make_unique<TypedTopicReader<dds::NmpcSolution>>(participant, topic, vehicle_id);
+    case dds::TypeId::kGovernorStatus:
+      return std::make_unique<TypedTopicReader<dds::GovernorStatus>>(participant, topic, vehicle_id);
+    case dds::TypeId::kSafetyStatus:
+      return std::make_unique<TypedTopicReader<dds::SafetyStatus>>(participant, topic, vehicle_id);
   }
   throw dds::DdsError("no reader for topic " + topic.name);
 }

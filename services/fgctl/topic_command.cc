@@ -54,7 +54,8 @@ std::vector<cli::OptionSpec> with_dds_options(std::vector<cli::OptionSpec> optio
 }
 
 const TopicEntry& topic_argument(const CommandLine& line, const std::string& verb) {
-  if (line.words.size() < 2) throw cli::UsageError("fgctl topic " + verb + ": which topic? (known topics: " + known_topic_names() + ")");
+  if (line.words.size() < 2)
+    throw cli::UsageError("fgctl topic " + verb + ": which topic? (known topics: " + known_topic_names() + ")");
   const TopicEntry* topic = find_topic(line.words[1]);
   if (topic == nullptr) throw cli::UsageError("fgctl topic " + verb + ": " + unknown_topic_message(line.words[1]));
   return *topic;
@@ -80,7 +81,8 @@ std::string owners(const std::vector<dds::DiscoveredEndpoint>& endpoints) {
   std::map<std::string, int> count;
   for (const auto& e : endpoints) ++count[endpoint_owner(e)];
   std::string out;
-  for (const auto& [owner, n] : count) out += (out.empty() ? "" : ", ") + owner + (n > 1 ? " x" + std::to_string(n) : "");
+  for (const auto& [owner, n] : count)
+    out += (out.empty() ? "" : ", ") + owner + (n > 1 ? " x" + std::to_string(n) : "");
   return out;
 }
 
@@ -133,8 +135,8 @@ int list_verb(const CommandLine& line) {
     if (!s.readers.empty()) std::cout << "    readers: " << owners(s.readers) << '\n';
   }
   if (topics.empty())
-    std::cerr << "fgctl topic list: no topics seen on domain " << participant->domain_id()
-              << secure_system_hint(args) << '\n';
+    std::cerr << "fgctl topic list: no topics seen on domain " << participant->domain_id() << secure_system_hint(args)
+              << '\n';
   return cli::kOk;
 }
 
@@ -193,21 +195,22 @@ void print_rate(const std::string& topic, const RateReport& r, bool json) {
                   "{\"topic\":%s,\"rate_hz\":%.4f,\"min_s\":%.6f,\"max_s\":%.6f,\"std_dev_s\":%.6f,\"window\":%d}",
                   json_string(topic).c_str(), r.rate_hz, r.min_s, r.max_s, r.std_dev_s, r.intervals);
   } else {
-    std::snprintf(text, sizeof text, "average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %d",
-                  r.rate_hz, r.min_s, r.max_s, r.std_dev_s, r.intervals);
+    std::snprintf(text, sizeof text, "average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %d", r.rate_hz,
+                  r.min_s, r.max_s, r.std_dev_s, r.intervals);
   }
   std::cout << text << std::endl;
 }
 
 int hz_verb(const CommandLine& line) {
-  cli::Args args("fgctl topic hz TOPIC",
-                 "The rate at which samples of an fg/ topic arrive here (1 / mean interval) and the jitter\n"
-                 "of the intervals (min, max, standard deviation) over the last --window of them, printed\n"
-                 "every second like `ros2 topic hz`. What the reader is handed as it joins (a reliable writer's\n"
-                 "resends of what it wrote while matching) is not measured. Exit 1 when fewer than two samples arrived.",
-                 with_dds_options({{"window", "N", "intervals in the window", "100"},
-                                   {"duration", "S", "stop after S seconds and print the last report (default: no limit)", ""},
-                                   {"json", "", "each report as one JSON object a line", ""}}));
+  cli::Args args(
+      "fgctl topic hz TOPIC",
+      "The rate at which samples of an fg/ topic arrive here (1 / mean interval) and the jitter\n"
+      "of the intervals (min, max, standard deviation) over the last --window of them, printed\n"
+      "every second like `ros2 topic hz`. What the reader is handed as it joins (a reliable writer's\n"
+      "resends of what it wrote while matching) is not measured. Exit 1 when fewer than two samples arrived.",
+      with_dds_options({{"window", "N", "intervals in the window", "100"},
+                        {"duration", "S", "stop after S seconds and print the last report (default: no limit)", ""},
+                        {"json", "", "each report as one JSON object a line", ""}}));
   if (!args.parse(static_cast<int>(line.options.size()), const_cast<char**>(line.options.data()), 1)) return cli::kOk;
   const TopicEntry& topic = topic_argument(line, "hz");
   expect_words(line, 2, "hz");
@@ -224,7 +227,8 @@ int hz_verb(const CommandLine& line) {
   bool reported = false;
   while (!services::stop_requested() && !(bounded && Clock::now() >= until)) {
     record::Sample sample;
-    if (reader->next(&sample, std::chrono::milliseconds(20))) rates.add(sample.receive_time_ns(), sample.source_time_ns());
+    if (reader->next(&sample, std::chrono::milliseconds(20)))
+      rates.add(sample.receive_time_ns(), sample.source_time_ns());
     if (!bounded && Clock::now() >= next_report) {
       next_report += std::chrono::seconds(1);
       if (rates.report().intervals > 0) print_rate(topic.name, rates.report(), json);
@@ -266,7 +270,8 @@ record::TargetReference parse_target(const std::string& text) {
   std::string body = text;
   const auto open = body.find_first_not_of(" \t\n");
   const auto close = body.find_last_not_of(" \t\n");
-  if (open != std::string::npos && body[open] == '{' && body[close] == '}') body = body.substr(open + 1, close - open - 1);
+  if (open != std::string::npos && body[open] == '{' && body[close] == '}')
+    body = body.substr(open + 1, close - open - 1);
   target.Clear();
   if (google::protobuf::TextFormat::ParseFromString(body, &target)) return target;
   throw cli::UsageError("fgctl topic pub: '" + text +
@@ -301,9 +306,10 @@ MissionView observe_mission(dds::Participant& participant, std::chrono::nanoseco
 }
 
 // Waits for a reader of fg/mission/target, writes the targets, and keeps the writer for --linger.
-int publish_targets(dds::Participant& participant, const cli::Args& args, const std::vector<dds::TargetReference>& targets) {
+int publish_targets(dds::Participant& participant, const cli::Args& args,
+                    const std::vector<dds::TargetReference>& targets) {
   auto writer = participant.writer<dds::TargetReference>(dds::topics::kTarget, dds::QosProfile::kLatched,
-                                                        services::target_qos_options());
+                                                         services::target_qos_options());
   if (!writer->wait_for_readers(1, seconds_option(args, "wait"))) {
     std::cerr << "fgctl topic pub: no reader of " << dds::topics::kTarget << " within " << args.get("wait")
               << " s (is the governor running on domain " << participant.domain_id() << "?); nothing published\n";
@@ -313,8 +319,9 @@ int publish_targets(dds::Participant& participant, const cli::Args& args, const 
   std::this_thread::sleep_for(seconds_option(args, "linger"));
   for (const auto& target : targets) {
     char text[200];
-    std::snprintf(text, sizeof text, "published target [%g, %g, %g] for %s, seq %lld, requested_at_s %.3f, to %d reader(s)",
-                  target.r[0], target.r[1], target.r[2], target.vehicle_id.c_str(), static_cast<long long>(target.seq),
+    std::snprintf(text, sizeof text,
+                  "published target [%g, %g, %g] for %s, seq %lld, requested_at_s %.3f, to %d reader(s)", target.r[0],
+                  target.r[1], target.r[2], target.vehicle_id.c_str(), static_cast<long long>(target.seq),
                   target.requested_at_s, writer->status().matched_readers);
     std::cout << text << '\n';
   }
@@ -323,7 +330,8 @@ int publish_targets(dds::Participant& participant, const cli::Args& args, const 
 
 int publish_mission(const cli::Args& args) {
   for (const char* option : {"at", "seq"}) {
-    if (args.has(option)) throw cli::UsageError("fgctl topic pub: --" + std::string(option) + " does not go with --scenario");
+    if (args.has(option))
+      throw cli::UsageError("fgctl topic pub: --" + std::string(option) + " does not go with --scenario");
   }
   config::LoadedScenario scenario;
   try {
@@ -367,24 +375,31 @@ int pub_verb(const CommandLine& line) {
                                    {"at", "S", "requested_at_s (default: the latest state's sim time)", ""},
                                    {"seq", "N", "seq (default: one more than the latest target's)", ""},
                                    {"vehicle", "ID", "vehicle id (default: the payload's, else uav0)", ""},
-                                   {"run-id", "HEX", "the run addressed (a system of fgctl run takes only its own run's samples; default: the payload's, else the run of the latest plant state, else 0)", ""},
+                                   {"run-id", "HEX",
+                                    "the run addressed (a system of fgctl run takes only its own run's samples; "
+                                    "default: the payload's, else the run of the latest plant state, else 0)",
+                                    ""},
                                    {"wait", "S", "wait this long for a plant state and for the governor", "5"},
                                    {"linger", "S", "keep the writer this long after writing", "1"}}));
   if (!args.parse(static_cast<int>(line.options.size()), const_cast<char**>(line.options.data()), 1)) return cli::kOk;
-  if (line.words.size() < 2) throw cli::UsageError("fgctl topic pub: which topic? (only " + std::string(dds::topics::kTarget) + ")");
-  if (find_topic(line.words[1]) == nullptr) throw cli::UsageError("fgctl topic pub: " + unknown_topic_message(line.words[1]));
+  if (line.words.size() < 2)
+    throw cli::UsageError("fgctl topic pub: which topic? (only " + std::string(dds::topics::kTarget) + ")");
+  if (find_topic(line.words[1]) == nullptr)
+    throw cli::UsageError("fgctl topic pub: " + unknown_topic_message(line.words[1]));
   if (line.words[1] != dds::topics::kTarget)
     throw cli::UsageError("fgctl topic pub: only " + std::string(dds::topics::kTarget) + " can be published by hand");
   expect_words(line, 3, "pub");
   const int given = (line.words.size() == 3) + args.has("r") + args.has("scenario");
-  if (given != 1) throw cli::UsageError("fgctl topic pub: give the target as PAYLOAD, --r Y,Z or --scenario FILE (one of them)");
+  if (given != 1)
+    throw cli::UsageError("fgctl topic pub: give the target as PAYLOAD, --r Y,Z or --scenario FILE (one of them)");
   if (args.has("scenario")) return publish_mission(args);
   record::TargetReference proto = line.words.size() == 3 ? parse_target(line.words[2]) : record::TargetReference();
   if (args.has("r")) {
     for (const double value : parse_numbers(args.get("r"), "--r")) proto.add_r(value);
   }
   if (proto.r_size() == 2) proto.add_r(0.0);
-  if (proto.r_size() != 3) throw cli::UsageError("fgctl topic pub: r needs 2 or 3 values, got " + std::to_string(proto.r_size()));
+  if (proto.r_size() != 3)
+    throw cli::UsageError("fgctl topic pub: r needs 2 or 3 values, got " + std::to_string(proto.r_size()));
   for (const double value : proto.r()) {
     if (!std::isfinite(value)) throw cli::UsageError("fgctl topic pub: r must be finite");
   }
@@ -420,7 +435,8 @@ int pub_verb(const CommandLine& line) {
 int topic_command(int argc, char** argv, int first) {
   const CommandLine line = split_command_line(argc, argv, first);
   if (line.words.empty()) {
-    const bool help = line.options.size() > 1 && (std::string(line.options[1]) == "--help" || std::string(line.options[1]) == "-h");
+    const bool help =
+        line.options.size() > 1 && (std::string(line.options[1]) == "--help" || std::string(line.options[1]) == "-h");
     (help ? std::cout : std::cerr) << kTopicUsage;
     return help ? cli::kOk : cli::kUsage;
   }

@@ -7,7 +7,8 @@
 namespace fg::fgctl {
 
 std::int64_t system_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 struct TopicTap::Readers {
@@ -89,10 +90,10 @@ std::uint64_t TopicTap::other_run() const {
 
 std::map<std::string, dds::ReaderStatus> TopicTap::statuses() const {
   const auto& r = *readers_;
-  return {{r.state.topic, r.state.reader->status()},         {r.command.topic, r.command.reader->status()},
-          {r.target.topic, r.target.reader->status()},       {r.obstacles.topic, r.obstacles.reader->status()},
-          {r.request.topic, r.request.reader->status()},     {r.solution.topic, r.solution.reader->status()},
-          {r.status.topic, r.status.reader->status()},       {r.safety.topic, r.safety.reader->status()}};
+  return {{r.state.topic, r.state.reader->status()},     {r.command.topic, r.command.reader->status()},
+          {r.target.topic, r.target.reader->status()},   {r.obstacles.topic, r.obstacles.reader->status()},
+          {r.request.topic, r.request.reader->status()}, {r.solution.topic, r.solution.reader->status()},
+          {r.status.topic, r.status.reader->status()},   {r.safety.topic, r.safety.reader->status()}};
 }
 
 }  // namespace fg::fgctl

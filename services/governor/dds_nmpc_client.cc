@@ -29,8 +29,14 @@ DdsNmpcClient::DdsNmpcClient(const Model& model, dds::Writer<dds::NmpcRequest>& 
                              dds::Reader<dds::NmpcSolution>& solutions, std::string vehicle_id,
                              const geometry::ObstacleMap& map, std::function<std::uint64_t()> map_version,
                              SolutionTolerances tolerances, std::chrono::nanoseconds new_solver_grace)
-    : model_(&model), requests_(&requests), solutions_(&solutions), vehicle_id_(std::move(vehicle_id)), map_(&map),
-      map_version_(std::move(map_version)), tolerances_(tolerances), new_solver_grace_(new_solver_grace) {}
+    : model_(&model),
+      requests_(&requests),
+      solutions_(&solutions),
+      vehicle_id_(std::move(vehicle_id)),
+      map_(&map),
+      map_version_(std::move(map_version)),
+      tolerances_(tolerances),
+      new_solver_grace_(new_solver_grace) {}
 
 std::string DdsNmpcClient::check(const Request& request, std::uint64_t map_version, const dds::NmpcSolution& answer,
                                  const Trajectory& solution) const {
@@ -113,7 +119,8 @@ Reply DdsNmpcClient::answered(Reply reply) {
 Reply DdsNmpcClient::without_solution() {
   if (in_flight_->unsolved) return answered(*in_flight_->unsolved);
   if (!in_flight_->rejection.empty())
-    return answered(not_solved(control::nmpc::SqpStatus::kNonFiniteInput, "solution rejected: " + in_flight_->rejection));
+    return answered(
+        not_solved(control::nmpc::SqpStatus::kNonFiniteInput, "solution rejected: " + in_flight_->rejection));
   return end(not_solved(control::nmpc::SqpStatus::kDeadline, ""));
 }
 
@@ -122,8 +129,9 @@ std::optional<Reply> DdsNmpcClient::start(const Request& request, const dds::Rea
   in_flight_.reset();
   last_wait_seconds_ = last_solver_seconds_ = 0.0;
   const auto sent = Clock::now();
-  const double budget_s =
-      request.deadline == Clock::time_point::max() ? 1e9 : std::chrono::duration<double>(request.deadline - sent).count();
+  const double budget_s = request.deadline == Clock::time_point::max()
+                              ? 1e9
+                              : std::chrono::duration<double>(request.deadline - sent).count();
   if (budget_s <= 0.0) return not_solved(control::nmpc::SqpStatus::kDeadline, "no time left for the NMPC");
   InFlight f;
   f.request = request;
@@ -147,8 +155,9 @@ Reply DdsNmpcClient::at_deadline() {
   if (in_flight_->answers > 0) return without_solution();
   ++counters_.timeouts;
   last_wait_seconds_ = std::chrono::duration<double>(Clock::now() - in_flight_->sent).count();
-  return end(not_solved(control::nmpc::SqpStatus::kDeadline,
-                        "no NMPC solution within " + std::to_string(static_cast<long>(in_flight_->budget_s * 1e3)) + " ms"));
+  return end(
+      not_solved(control::nmpc::SqpStatus::kDeadline,
+                 "no NMPC solution within " + std::to_string(static_cast<long>(in_flight_->budget_s * 1e3)) + " ms"));
 }
 
 std::optional<Reply> DdsNmpcClient::on_time(const dds::ReaderStatus& solvers) {
@@ -188,10 +197,11 @@ std::optional<Reply> DdsNmpcClient::on_answer(const dds::NmpcSolution& answer, c
     ++counters_.stale;
     return at_deadline();
   }
-  const bool duplicate = last_answered_seq_ && answer.seq == *last_answered_seq_;  // another replica, later than the first
+  const bool duplicate =
+      last_answered_seq_ && answer.seq == *last_answered_seq_;  // another replica, later than the first
   if (!in_flight_ || duplicate || answer.seq < in_flight_->request.seq) {
     ++(duplicate ? counters_.duplicates : counters_.stale);  // stale: an answer to an older (timed-out) request
-    if (in_flight_ && in_flight_->probing) {  // proof of life: wait as for a live solver
+    if (in_flight_ && in_flight_->probing) {                 // proof of life: wait as for a live solver
       in_flight_->probing = false;
       in_flight_->deadline = in_flight_->request.deadline;
     }

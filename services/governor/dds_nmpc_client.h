@@ -28,12 +28,12 @@ namespace fg::services {
 struct NmpcClientCounters {
   std::uint64_t requests = 0;
   std::uint64_t solved = 0;
-  std::uint64_t timeouts = 0;         // no valid answer by the deadline
-  std::uint64_t stale = 0;            // answers to older requests that were never answered, ignored
-  std::uint64_t duplicates = 0;       // further answers to an already answered request (replicas), ignored
-  std::uint64_t resent = 0;           // requests written again, unanswered after 250 ms
-  std::uint64_t rejected = 0;         // answers that did not fit the request
-  std::uint64_t solver_not_alive = 0; // not waited for: no live solution writer, only probed
+  std::uint64_t timeouts = 0;          // no valid answer by the deadline
+  std::uint64_t stale = 0;             // answers to older requests that were never answered, ignored
+  std::uint64_t duplicates = 0;        // further answers to an already answered request (replicas), ignored
+  std::uint64_t resent = 0;            // requests written again, unanswered after 250 ms
+  std::uint64_t rejected = 0;          // answers that did not fit the request
+  std::uint64_t solver_not_alive = 0;  // not waited for: no live solution writer, only probed
 };
 
 // Tolerances of the validation of an answer against the request and the governor's map.
@@ -41,10 +41,10 @@ struct SolutionTolerances {
   // |ξ(0) − x(k)|∞, relative to max(1, |x(k)|∞) (7b): the SQP stops with its equalities met to
   // SqpSettings::dynamics_tolerance (1e-8, ℓ1 over all of them), so a tighter check refuses converged answers.
   double initial_state = 1e-8;
-  double dynamics = 1e-6;        // |f(ξ(i), μ(i)) − ξ(i+1)|∞, relative (7c)
-  double input_bounds = 1e-6;    // μ outside [u_min, u_max], relative to max(1, |bound|)
-  double clearance_m = 1e-3;     // signed distance of ξ(i) to the governor's map, >= −this (softened (7e))
-  double state_bounds = 1e-3;    // ξ(i) outside the state bounds (|ẏ|, |ż|, ...), relative (softened (7d))
+  double dynamics = 1e-6;      // |f(ξ(i), μ(i)) − ξ(i+1)|∞, relative (7c)
+  double input_bounds = 1e-6;  // μ outside [u_min, u_max], relative to max(1, |bound|)
+  double clearance_m = 1e-3;   // signed distance of ξ(i) to the governor's map, >= −this (softened (7e))
+  double state_bounds = 1e-3;  // ξ(i) outside the state bounds (|ẏ|, |ż|, ...), relative (softened (7d))
 };
 
 class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
@@ -100,10 +100,10 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
     std::uint64_t map_version = 0;
     double budget_s = 0.0;
     Clock::time_point sent, last_sent, deadline;
-    bool probing = false;            // only probed: no solver alive by its vendor's word
-    int answers = 0;                 // to this request, valid or not
-    std::optional<Reply> unsolved;   // a valid answer saying the solver did not solve
-    std::string rejection;           // why the last invalid answer was rejected
+    bool probing = false;           // only probed: no solver alive by its vendor's word
+    int answers = 0;                // to this request, valid or not
+    std::optional<Reply> unsolved;  // a valid answer saying the solver did not solve
+    std::string rejection;          // why the last invalid answer was rejected
   };
 
   const Model* model_;
@@ -117,8 +117,8 @@ class DdsNmpcClient final : public control::nmpc::NmpcClient<Model> {
   std::optional<std::int64_t> last_answered_seq_;
   std::optional<Clock::time_point> last_heard_;  // when the last answer of any seq was taken
   std::chrono::nanoseconds new_solver_grace_;
-  int matched_seen_ = 0;                          // solution writers matched, as last seen
-  std::optional<Clock::time_point> more_matched_; // when more of them were seen matched than before
+  int matched_seen_ = 0;                           // solution writers matched, as last seen
+  std::optional<Clock::time_point> more_matched_;  // when more of them were seen matched than before
   NmpcClientCounters counters_;
   double last_wait_seconds_ = 0.0;
   double last_solver_seconds_ = 0.0;

@@ -38,8 +38,8 @@ StateSequence::Verdict StateSequence::place(std::int64_t seq, std::optional<std:
   behind_run_ = behind_ && seq >= *behind_ ? behind_run_ + 1 : 1;
   behind_ = seq;
   if (behind_run_ < resume_after_) return Verdict::kOld;
-  *why = std::to_string(behind_run_) + " states in a row up to seq " + std::to_string(seq) + " came behind the last step " +
-         std::to_string(*last) + ", which was not the plant's";
+  *why = std::to_string(behind_run_) + " states in a row up to seq " + std::to_string(seq) +
+         " came behind the last step " + std::to_string(*last) + ", which was not the plant's";
   return Verdict::kResume;
 }
 

@@ -48,7 +48,9 @@ void parse_latency(const std::string& text, AnswerFaultSettings* s) {
     throw cli::UsageError("--inject-latency-ms: want A or A-B with 0 <= A <= B");
 }
 
-void parse_drop(const std::string& text, AnswerFaultSettings* s) { s->drop_probability = parse_probability(text, "inject-drop"); }
+void parse_drop(const std::string& text, AnswerFaultSettings* s) {
+  s->drop_probability = parse_probability(text, "inject-drop");
+}
 
 void parse_corruption(const std::string& text, AnswerFaultSettings* s) {
   const auto colon = text.find(':');
@@ -72,8 +74,8 @@ std::string AnswerFaultSettings::describe() const {
   static const char* const kNames[] = {"nan", "seq", "collide"};
   std::ostringstream out;
   out << "latency " << latency_min_ms << "-" << latency_max_ms << " ms, drop " << drop_probability << ", corrupt "
-      << corrupt_probability << ":" << kNames[static_cast<int>(corruption)] << ", seed " << seed << ", from t = "
-      << window_from_s << " s";
+      << corrupt_probability << ":" << kNames[static_cast<int>(corruption)] << ", seed " << seed
+      << ", from t = " << window_from_s << " s";
   if (std::isfinite(window_to_s)) out << " to " << window_to_s << " s";
   return out.str();
 }
@@ -104,7 +106,8 @@ std::string AnswerFaults::corrupt(dds::NmpcSolution* answer, const Model& model,
       // The PSC (29) towards the obstacle's centre from ξ(0), with ξ(i) then moved onto that centre:
       // ξ(0) and μ stay plausible, the states run through the obstacle.
       const Eigen::Vector3d centre = map.spec(nearest).center;
-      Trajectory bad = control::psc_rollout(law, t.states.front(), plant.reference_from_position(centre), answer->horizon);
+      Trajectory bad =
+          control::psc_rollout(law, t.states.front(), plant.reference_from_position(centre), answer->horizon);
       for (std::size_t i = 1; i < bad.states.size(); ++i) {
         bad.states[i](0) = centre(0);
         bad.states[i](1) = centre(1);

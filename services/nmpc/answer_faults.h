@@ -38,10 +38,10 @@ struct AnswerFaultSettings {
 };
 
 // Parsers of the flag values; throw cli::UsageError naming the flag.
-void parse_latency(const std::string& text, AnswerFaultSettings* s);          // "A" or "A-B"
-void parse_drop(const std::string& text, AnswerFaultSettings* s);             // "P"
-void parse_corruption(const std::string& text, AnswerFaultSettings* s);       // "P:nan|seq|collide"
-void parse_window(const std::string& text, AnswerFaultSettings* s);           // "A-B" ([A, B)) or "A" (from A on), seconds
+void parse_latency(const std::string& text, AnswerFaultSettings* s);     // "A" or "A-B"
+void parse_drop(const std::string& text, AnswerFaultSettings* s);        // "P"
+void parse_corruption(const std::string& text, AnswerFaultSettings* s);  // "P:nan|seq|collide"
+void parse_window(const std::string& text, AnswerFaultSettings* s);      // "A-B" ([A, B)) or "A" (from A on), seconds
 
 class AnswerFaults {
  public:

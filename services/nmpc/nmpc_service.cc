@@ -13,7 +13,8 @@ control::nmpc::InProcessNmpcClient<Model>& SolverPool::client(int horizon) {
   auto& entry = entries_[horizon];
   if (!entry.stack) {
     entry.stack = std::make_unique<ControlStack>(*scenario_, horizon);
-    entry.client = std::make_unique<control::nmpc::InProcessNmpcClient<Model>>(entry.stack->ocp, entry.stack->sqp, *map_);
+    entry.client =
+        std::make_unique<control::nmpc::InProcessNmpcClient<Model>>(entry.stack->ocp, entry.stack->sqp, *map_);
     FG_LOG_INFO("OCP for N = %d built", horizon);
   }
   return *entry.client;
@@ -29,8 +30,8 @@ const dds::ObstacleMap* MapHistory::find(std::uint64_t version) const {
   return it == by_version_.end() ? nullptr : &it->second;
 }
 
-NmpcService::NmpcService(const config::LoadedScenario& scenario, std::string vehicle_id, MapOwner::WriterService writers,
-                         AnswerFaults& faults)
+NmpcService::NmpcService(const config::LoadedScenario& scenario, std::string vehicle_id,
+                         MapOwner::WriterService writers, AnswerFaults& faults)
     : scenario_(&scenario),
       vehicle_id_(std::move(vehicle_id)),
       faults_(&faults),
@@ -72,9 +73,11 @@ void NmpcService::report() {
     std::lock_guard<std::mutex> lock(mutex_);
     FG_LOG_INFO("stopped: %llu requests answered, %llu solved, %llu refused, %llu samples rejected at the boundary",
                 static_cast<unsigned long long>(answered_.load()), static_cast<unsigned long long>(solved_),
-                static_cast<unsigned long long>(refused_), static_cast<unsigned long long>(requests_->status().rejected));
+                static_cast<unsigned long long>(refused_),
+                static_cast<unsigned long long>(requests_->status().rejected));
     if (const std::string refused = refusal_list(map_owner_.refused()); !refused.empty())
-      FG_LOG_WARN("obstacle maps refused (not the vehicle's perception's, or versions that do not go forward): %s", refused.c_str());
+      FG_LOG_WARN("obstacle maps refused (not the vehicle's perception's, or versions that do not go forward): %s",
+                  refused.c_str());
     if (held_dropped_ > 0)
       FG_LOG_WARN("%llu maps of writers not yet discovered dropped (more than %zu held at once)",
                   static_cast<unsigned long long>(held_dropped_), WriterFilter::kMaxHeld);
@@ -108,7 +111,8 @@ void NmpcService::place_maps(std::vector<Placed> taken) {
       map_from(map);
       history_.add(map);
       added = true;
-      FG_LOG_INFO("obstacle map v%llu: %zu obstacles", static_cast<unsigned long long>(map.version), map.obstacles.size());
+      FG_LOG_INFO("obstacle map v%llu: %zu obstacles", static_cast<unsigned long long>(map.version),
+                  map.obstacles.size());
     } catch (const ConversionError& e) {
       FG_LOG_WARN("obstacle map rejected: %s", e.what());
     }
@@ -120,7 +124,8 @@ void NmpcService::take_requests() {
   dds::NmpcRequest request;
   while (requests_->take(request)) {
     const auto received = Clock::now();
-    const auto deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(request.deadline_s));
+    const auto deadline =
+        received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(request.deadline_s));
     std::lock_guard<std::mutex> lock(mutex_);
     if (map_missing(request)) {  // made with a newer map than ours: wait for it, within half the time granted
       waiting_.push_back({request, received, deadline});

@@ -29,7 +29,8 @@ namespace fg::services {
 // object whose contents change with each new version.
 class SolverPool {
  public:
-  SolverPool(const config::LoadedScenario& scenario, const geometry::ObstacleMap& map) : scenario_(&scenario), map_(&map) {}
+  SolverPool(const config::LoadedScenario& scenario, const geometry::ObstacleMap& map)
+      : scenario_(&scenario), map_(&map) {}
   control::nmpc::InProcessNmpcClient<Model>& client(int horizon);
 
  private:
@@ -78,8 +79,12 @@ class NmpcService {
   // Waits for the deliveries in progress and turns away those to come.
   void detach();
   // The readers' on_data_available.
-  void on_maps() { guarded([this] { take_maps(); }); }
-  void on_requests() { guarded([this] { take_requests(); }); }
+  void on_maps() {
+    guarded([this] { take_maps(); });
+  }
+  void on_requests() {
+    guarded([this] { take_requests(); });
+  }
 
   // The main thread's part: the requests waiting for a map whose time is up are answered with the
   // newest one; returns within 100 ms or at the next such time.
@@ -113,7 +118,8 @@ class NmpcService {
   void take_maps();
   void take_requests();
   // Under mutex_ from here on.
-  void place_maps(std::vector<Placed> taken);  // each map, after those still unplaced, through MapOwner into the history
+  void place_maps(
+      std::vector<Placed> taken);  // each map, after those still unplaced, through MapOwner into the history
   bool map_missing(const dds::NmpcRequest& request) const;
   void serve_waiting(bool expired_too);  // those whose map has come, and (expired_too) whose time to wait is up
   Clock::time_point earliest_give_up() const;

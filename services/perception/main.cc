@@ -26,17 +26,21 @@ int perception_main(int argc, char** argv) {
   const double late_s = args.get_double("late-map");
   if (!(late_s >= 0.0) || late_s > 3600.0) throw cli::UsageError("--late-map: must be in [0, 3600] s");
   if (late_s > 0.0) FG_LOG_WARN("fault injection on: every map version %.2f s late", late_s);
-  const auto lateness = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(late_s));
+  const auto lateness =
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(late_s));
   auto& p = *c.participant;
   auto maps = p.writer<dds::ObstacleMap>(dds::topics::kObstacles, dds::QosProfile::kLatched);
   auto safety = p.writer<dds::SafetyStatus>(dds::topics::kSafety, dds::QosProfile::kReliableLog, writer_options());
   auto states = p.reader<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, {}, {c.vehicle_id});
   const auto first_version = static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count());
-  PerceptionLoop loop(s, c.vehicle_id, sensing_radius, lateness, first_version, {states.get(), maps.get(), safety.get()});
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now().time_since_epoch())
+          .count());
+  PerceptionLoop loop(s, c.vehicle_id, sensing_radius, lateness, first_version,
+                      {states.get(), maps.get(), safety.get()});
   loop.start();
   while (!stop_requested()) loop.step(loop.wait());
-  FG_LOG_INFO("stopped; map v%llu; %llu states rejected at the boundary", static_cast<unsigned long long>(loop.version()),
+  FG_LOG_INFO("stopped; map v%llu; %llu states rejected at the boundary",
+              static_cast<unsigned long long>(loop.version()),
               static_cast<unsigned long long>(states->status().rejected));
   log_other_runs({{dds::topics::kPlantState, states->status()}});
   return cli::kOk;

@@ -47,7 +47,10 @@ int plant_main(int argc, char** argv) {
   options.push_back({"process-noise", "STD", "noise on the velocities per step (default off)", "0"});
   options.push_back({"mass-scale", "S", "plant mass / model mass (default 1: no mismatch)", "1"});
   options.push_back({"seed", "N", "noise seed", "1"});
-  options.push_back({"wait-for-readers", "N", "start once N readers of fg/plant/state matched (or the start timeout); with --run-id, N readers of this run's participants", "1"});
+  options.push_back({"wait-for-readers", "N",
+                     "start once N readers of fg/plant/state matched (or the start timeout); with --run-id, N readers "
+                     "of this run's participants",
+                     "1"});
   cli::Args args("fg_plant_sim",
                  "The plant simulator: integrates the planar quadrotor (26) with RK4 substeps, publishes\n"
                  "fg/plant/state and applies fg/control/command (lockstep or real time).",
@@ -64,12 +67,14 @@ int plant_main(int argc, char** argv) {
   else if (failsafe_name == "hold") o.failsafe = Failsafe::kHold;
   else throw cli::UsageError("--failsafe: unknown '" + failsafe_name + "' (known: backup, hover, hold)");
   o.command_timeout = std::chrono::milliseconds(args.has("command-timeout-ms") ? args.get_int("command-timeout-ms")
-                                                : o.mode == Mode::kLockstep ? 2000 : 200);
+                                                : o.mode == Mode::kLockstep    ? 2000
+                                                                               : 200);
   o.start_timeout = std::chrono::milliseconds(args.get_int("start-timeout-ms"));
   if (o.command_timeout <= 0ms || o.start_timeout <= 0ms) throw cli::UsageError("timeouts must be > 0");
   o.plant.process_noise = args.get_double("process-noise");
   o.plant.mass_scale = args.get_double("mass-scale");
-  if (!(o.plant.process_noise >= 0.0) || !(o.plant.mass_scale > 0.0)) throw cli::UsageError("--process-noise >= 0, --mass-scale > 0");
+  if (!(o.plant.process_noise >= 0.0) || !(o.plant.mass_scale > 0.0))
+    throw cli::UsageError("--process-noise >= 0, --mass-scale > 0");
   o.plant.seed = static_cast<unsigned>(args.get_int("seed"));
   const int readers_expected = args.get_int("wait-for-readers");
   if (readers_expected < 0) throw cli::UsageError("--wait-for-readers: must be >= 0");
@@ -86,7 +91,8 @@ int plant_main(int argc, char** argv) {
   PlantFailsafe failsafe(o.failsafe, plant.vehicle(), psc, plant.x());
   ActuatorLimits limits(plant.vehicle());
   auto& p = *c.participant;
-  WriterFilter writers(dds::topics::kControlCommand, "governor", WriterFilter::Unnamed::kTake, writer_service(p, c.run_id));
+  WriterFilter writers(dds::topics::kControlCommand, "governor", WriterFilter::Unnamed::kTake,
+                       writer_service(p, c.run_id));
   const CommandGate gate{&failsafe, &limits, &writers};
   auto states = p.writer<dds::PlantState>(dds::topics::kPlantState, dds::QosProfile::kState, writer_options());
   const PlantSteps steps{[&](int k) { states->write(plant.state_message(c.vehicle_id, k)); },
@@ -98,7 +104,8 @@ int plant_main(int argc, char** argv) {
   // Unwatched: the plant's own command timeout, not the DDS deadline, starts the failsafe.
   auto commands = p.reader<dds::ControlCommand>(
       dds::topics::kControlCommand, dds::QosProfile::kCommand, unwatched_reader_options(),
-      lockstep ? dds::ReaderOptions(c.vehicle_id, [&lockstep] { lockstep->on_commands(); }) : dds::ReaderOptions(c.vehicle_id));
+      lockstep ? dds::ReaderOptions(c.vehicle_id, [&lockstep] { lockstep->on_commands(); })
+               : dds::ReaderOptions(c.vehicle_id));
 
   wait_for_state_readers(p, c.run_id, *states, readers_expected, o.start_timeout, [&] { steps.publish(0); });
   // A command 0 that answered those states is dropped: the flight writes state 0 again, the governor
@@ -113,21 +120,22 @@ int plant_main(int argc, char** argv) {
     if (!lockstep->run()) return cli::kFailure;
     failsafes = lockstep->failsafes();
   } else {
-    RealtimeLoop realtime(steps, gate, *commands, o.steps,
-                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(ts)),
-                          o.start_timeout, o.command_timeout);
+    RealtimeLoop realtime(
+        steps, gate, *commands, o.steps,
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(ts)),
+        o.start_timeout, o.command_timeout);
     if (!realtime.run(plant.hover())) return cli::kFailure;
     failsafes = realtime.failsafes();
     late = realtime.late();
   }
   wait_for_final_acknowledgments(*states, kFinalAckWait);
-  FG_LOG_INFO("stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "
-              "rejected at the boundary, %llu refused (not the governor's), %llu outside the actuator limits (saturated), "
-              "%llu backups unusable",
-              o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),
-              static_cast<unsigned long long>(commands->status().rejected), static_cast<unsigned long long>(writers.refused()),
-              static_cast<unsigned long long>(limits.outside()),
-              static_cast<unsigned long long>(failsafe.unusable_backups()));
+  FG_LOG_INFO(
+      "stopped at t = %.2f s; %llu steps without a command in time (%llu under the failsafe); %llu commands "
+      "rejected at the boundary, %llu refused (not the governor's), %llu outside the actuator limits (saturated), "
+      "%llu backups unusable",
+      o.steps * ts, static_cast<unsigned long long>(late + failsafes), static_cast<unsigned long long>(failsafes),
+      static_cast<unsigned long long>(commands->status().rejected), static_cast<unsigned long long>(writers.refused()),
+      static_cast<unsigned long long>(limits.outside()), static_cast<unsigned long long>(failsafe.unusable_backups()));
   log_other_runs({{dds::topics::kControlCommand, commands->status()}});
   return cli::kOk;
 }
@@ -135,4 +143,6 @@ int plant_main(int argc, char** argv) {
 }  // namespace
 }  // namespace fg::services
 
-int main(int argc, char** argv) { return fg::services::run_service("fg_plant_sim", argc, argv, fg::services::plant_main); }
+int main(int argc, char** argv) {
+  return fg::services::run_service("fg_plant_sim", argc, argv, fg::services::plant_main);
+}

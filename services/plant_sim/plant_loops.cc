@@ -223,19 +223,22 @@ void wait_for_state_readers(dds::Participant& participant, std::uint64_t run_id,
       if (p.identity && p.identity->run_id == run_id) of_run.insert(p.guid_prefix);
     int n = 0;
     for (const auto& endpoint : participant.discovered_endpoints(0ns))
-      n += !endpoint.is_writer && endpoint.topic == dds::topics::kPlantState && of_run.count(endpoint.participant_guid_prefix);
+      n += !endpoint.is_writer && endpoint.topic == dds::topics::kPlantState &&
+           of_run.count(endpoint.participant_guid_prefix);
     return n;
   };
   if (run_id != 0)
-    for (const auto give_up = Clock::now() + start_timeout; run_readers() < readers_expected && Clock::now() < give_up && !stop_requested();)
+    for (const auto give_up = Clock::now() + start_timeout;
+         run_readers() < readers_expected && Clock::now() < give_up && !stop_requested();)
       std::this_thread::sleep_for(20ms);
   if (!states.wait_for_readers(readers_expected, start_timeout))
     FG_LOG_WARN("only %d of %d readers of %s matched within %lld ms; starting anyway", states.status().matched_readers,
                 readers_expected, dds::topics::kPlantState, static_cast<long long>(start_timeout.count()));
   const auto asked = Clock::now();
   if (acknowledged_within(states, kStartAcknowledged, kAskAgain, publish_state_0))
-    FG_LOG_INFO("every reader of %s acknowledged state 0 within %lld ms", dds::topics::kPlantState,
-                static_cast<long long>(std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked).count()));
+    FG_LOG_INFO(
+        "every reader of %s acknowledged state 0 within %lld ms", dds::topics::kPlantState,
+        static_cast<long long>(std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - asked).count()));
   else if (!stop_requested())
     FG_LOG_WARN("not every reader of %s acknowledged state 0 within %lld s; starting anyway", dds::topics::kPlantState,
                 static_cast<long long>(kStartAcknowledged.count()));

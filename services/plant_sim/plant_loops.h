@@ -83,8 +83,12 @@ class LockstepLoop {
   // loop's lock.
   LockstepLoop(PlantSteps steps, CommandGate gate, int last_step, std::chrono::milliseconds start_timeout,
                std::chrono::milliseconds command_timeout, const Model::Input& first_input)
-      : steps_(std::move(steps)), gate_(gate), last_step_(last_step), start_timeout_(start_timeout),
-        command_timeout_(command_timeout), held_(first_input) {}
+      : steps_(std::move(steps)),
+        gate_(gate),
+        last_step_(last_step),
+        start_timeout_(start_timeout),
+        command_timeout_(command_timeout),
+        held_(first_input) {}
 
   // From the reader's creation on (its on_data_available); takes nothing before attach().
   void on_commands();
@@ -125,9 +129,15 @@ class RealtimeLoop {
  public:
   using Clock = std::chrono::steady_clock;
   RealtimeLoop(PlantSteps steps, CommandGate gate, dds::Reader<dds::ControlCommand>& commands, int last_step,
-               Clock::duration period, std::chrono::milliseconds start_timeout, std::chrono::milliseconds command_timeout)
-      : steps_(std::move(steps)), gate_(gate), commands_(&commands), last_step_(last_step), period_(period),
-        start_timeout_(start_timeout), command_timeout_(command_timeout) {}
+               Clock::duration period, std::chrono::milliseconds start_timeout,
+               std::chrono::milliseconds command_timeout)
+      : steps_(std::move(steps)),
+        gate_(gate),
+        commands_(&commands),
+        last_step_(last_step),
+        period_(period),
+        start_timeout_(start_timeout),
+        command_timeout_(command_timeout) {}
 
   // Until the last step or a stop; false: the state is no longer finite.
   bool run(const Model::Input& first_input);

@@ -15,41 +15,42 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <pthread.h>
 #include <optional>
 #include <random>
 #include <set>
-#include <signal.h>
 #include <sstream>
-#include <cstring>
 #include <string>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <thread>
-#include <time.h>
-#include <unistd.h>
 #include <vector>
 
 namespace {
 
-constexpr double kTs = 0.05;             // the scenario's sample time
-constexpr double kReachTolerance = 0.05; // m, as the summary's
+constexpr double kTs = 0.05;              // the scenario's sample time
+constexpr double kReachTolerance = 0.05;  // m, as the summary's
 // Each trial runs in its own network namespace; its domain (178..230) is for the reader of its
 // logs, and within the range DDS Security covers (0..230), as the one-vendor trials fly secure.
 constexpr int kFirstDomain = 178, kDomains = 53;
-constexpr int kLockstepDeadlineMs = 300;  // given to the NMPC per step in lockstep (a timeout costs wall-clock time only)
-constexpr int kRealTimeDeadlineMs = 15;   // fgctl run's real-time default, 0.3 Ts
+constexpr int kLockstepDeadlineMs =
+    300;  // given to the NMPC per step in lockstep (a timeout costs wall-clock time only)
+constexpr int kRealTimeDeadlineMs = 15;  // fgctl run's real-time default, 0.3 Ts
 
 using fg::testing::read_file;
 using fg::testing::record_bytes;
@@ -82,9 +83,9 @@ struct Chaos {
 
 struct Trial {
   int id = 0;
-  std::string mode;           // lockstep | realtime
+  std::string mode;  // lockstep | realtime
   std::string scenario_path;
-  std::string flags;          // faults and the rest
+  std::string flags;  // faults and the rest
   std::vector<std::string> kinds;
   std::vector<std::string> vendors;  // fgctl's own, then plant_sim, perception, governor, nmpc (empty: the default)
   unsigned seed = 0;
@@ -103,15 +104,15 @@ struct Outcome {
   // and the governor's step for the second (state taken → command written, its own clock).
   double gap_state_interval_s = 0.0;
   double gap_governor_step_s = 0.0;
-  double gap_at_s = 0.0;           // the simulated time of the step whose command ended it (k Ts)
+  double gap_at_s = 0.0;  // the simulated time of the step whose command ended it (k Ts)
   // Real time: every gap over 1.5 Ts, as the source times (CLOCK_REALTIME ns) of its two commands,
   // and how many of them stay over 1.5 Ts without the machine's stall in them (WakeupProbe).
   std::vector<std::pair<long long, long long>> gaps_over;
   std::pair<long long, long long> gap_window_ns{0, 0};  // the largest gap's
-  double gap_machine_stall_s = 0.0;  // the probe's largest stall within the largest gap
+  double gap_machine_stall_s = 0.0;                     // the probe's largest stall within the largest gap
   int gaps_over_beyond_stalls = 0;
-  long fallback_steps = 0;         // POSS backup (Algorithm 1, lines 30-40)
-  long degraded_steps = 0;         // the degraded mode's ERG+PSC
+  long fallback_steps = 0;  // POSS backup (Algorithm 1, lines 30-40)
+  long degraded_steps = 0;  // the degraded mode's ERG+PSC
   long nmpc_steps = 0;
   bool reached_final = false;
   double final_error_m = 0.0;
@@ -159,8 +160,9 @@ class WakeupProbe {
       latest = std::max(latest, stall.second);
     }
     char text[224];
-    std::snprintf(text, sizeof text, "CPU %d%s%s: %ld wake-ups, %ld more than 3 ms late, %ld more than 10 ms, the latest %.1f ms",
-                  cpu_, fifo_ ? "" : " (SCHED_FIFO refused: in the normal class)", pinned_ ? "" : " (not pinned)", wakeups_,
+    std::snprintf(text, sizeof text,
+                  "CPU %d%s%s: %ld wake-ups, %ld more than 3 ms late, %ld more than 10 ms, the latest %.1f ms", cpu_,
+                  fifo_ ? "" : " (SCHED_FIFO refused: in the normal class)", pinned_ ? "" : " (not pinned)", wakeups_,
                   over_3ms, over_10ms, 1e-6 * static_cast<double>(latest));
     return text;
   }
@@ -190,7 +192,7 @@ class WakeupProbe {
       std::lock_guard<std::mutex> lock(mutex_);
       ++wakeups_;
       if (late > 1'000'000) stalls_.emplace_back(ns(wall) - late, late);  // (due, lateness), wall clock
-      if (late > kPeriodNs) due = ns(woke);  // no burst of catch-up wake-ups
+      if (late > kPeriodNs) due = ns(woke);                               // no burst of catch-up wake-ups
     }
   }
   mutable std::mutex mutex_;
@@ -238,8 +240,9 @@ bool deliver_chaos(const Chaos& chaos, pid_t fgctl, const std::string& dir, unsi
     if (ended()) return false;
     const std::uintmax_t bytes = record_bytes(dir);
     if (bytes > 0 && !record_began) record_began = Clock::now();
-    const bool due = chaos.after_bytes > 0 ? bytes >= chaos.after_bytes
-                                           : record_began && Clock::now() - *record_began >= std::chrono::duration<double>(chaos.after_s);
+    const bool due = chaos.after_bytes > 0
+                         ? bytes >= chaos.after_bytes
+                         : record_began && Clock::now() - *record_began >= std::chrono::duration<double>(chaos.after_s);
     if (due) break;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
@@ -257,9 +260,10 @@ bool deliver_chaos(const Chaos& chaos, pid_t fgctl, const std::string& dir, unsi
 Outcome run_trial(const Trial& t, const std::string& dir) {
   Outcome o;
   const int domain = kFirstDomain + t.id % kDomains;
-  const std::string shell_command = std::string("exec ") + FG_NETNS_RUN + " " + FG_FGCTL + " run --quiet --no-figures --json --mode " +
-                              t.mode + " --domain " + std::to_string(domain) + " --scenario " + t.scenario_path +
-                              " --out " + dir + " --timeout-s 240 " + t.flags + " > " + dir + ".stdout 2> " + dir + ".stderr";
+  const std::string shell_command = std::string("exec ") + FG_NETNS_RUN + " " + FG_FGCTL +
+                                    " run --quiet --no-figures --json --mode " + t.mode + " --domain " +
+                                    std::to_string(domain) + " --scenario " + t.scenario_path + " --out " + dir +
+                                    " --timeout-s 240 " + t.flags + " > " + dir + ".stdout 2> " + dir + ".stderr";
   std::filesystem::create_directories(std::filesystem::path(dir).parent_path());
   // netns_run.sh, unshare and sh each exec the next: the child's pid is fgctl's, the services are its children.
   const pid_t fgctl = fork();
@@ -297,7 +301,8 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   while (std::getline(csv, line)) {
     std::stringstream fields(line);
     std::string field;
-    for (int c = 0; c <= 14 && std::getline(fields, field, ','); ++c) {}
+    for (int c = 0; c <= 14 && std::getline(fields, field, ','); ++c) {
+    }
     o.fallback_steps += field == "fallback";
     o.degraded_steps += field == "psc";
     o.nmpc_steps += field == "nmpc";
@@ -333,7 +338,8 @@ Outcome run_trial(const Trial& t, const std::string& dir) {
   if (at == std::string::npos) o.steps_without_command = last_state + 1;
   else o.steps_without_command = std::stol(plant_log.substr(plant_log.rfind(' ', at - 1) + 1));
   if (t.mode == "realtime")
-    for (auto it = command_written.begin(); it != command_written.end() && std::next(it) != command_written.end(); ++it) {
+    for (auto it = command_written.begin(); it != command_written.end() && std::next(it) != command_written.end();
+         ++it) {
       const double gap = 1e-9 * static_cast<double>(std::next(it)->second - it->second);
       if (gap > 1.5 * kTs) o.gaps_over.emplace_back(it->second, std::next(it)->second);
       if (gap <= o.max_command_gap_s) continue;
@@ -437,7 +443,8 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         std::snprintf(spec, sizeof spec, " --fault restart:perception@%.2f", at);
         t.kinds.push_back("restart perception");
         break;
-      case 4:  // in real time a frozen governor means steps without a command: that is the plant's failsafe, not tested here
+      case 4:  // in real time a frozen governor means steps without a command: that is the plant's failsafe, not tested
+               // here
         if (mode == "lockstep") {
           std::snprintf(spec, sizeof spec, " --fault freeze:governor@%.2f+%.2f", at, uniform(0.05, 0.5));
           t.kinds.push_back("freeze governor");
@@ -447,7 +454,10 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         }
         break;
       case 5: {
-        if (nmpc_injection) { spec[0] = '\0'; break; }
+        if (nmpc_injection) {
+          spec[0] = '\0';
+          break;
+        }
         nmpc_injection = true;
         const int least_ms = pick(10);  // each draw in its own statement: a seed gives the same trials on any compiler
         const std::string active = window(at);
@@ -457,7 +467,10 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         break;
       }
       case 6: {
-        if (nmpc_injection) { spec[0] = '\0'; break; }
+        if (nmpc_injection) {
+          spec[0] = '\0';
+          break;
+        }
         nmpc_injection = true;
         const double probability = uniform(0.01, 0.1);
         const std::string active = window(at);
@@ -467,14 +480,17 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         break;
       }
       case 7: {
-        if (nmpc_injection) { spec[0] = '\0'; break; }
+        if (nmpc_injection) {
+          spec[0] = '\0';
+          break;
+        }
         nmpc_injection = true;
         static const char* const kKinds[] = {"nan", "seq", "collide"};
         const char* kind = kKinds[pick(3)];
         const double probability = uniform(0.02, 0.2);
         const std::string active = window(at);
-        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u%s", probability, kind, seed % 100000,
-                      active.c_str());
+        std::snprintf(spec, sizeof spec, " --inject-corrupt %.2f:%s --inject-seed %u%s", probability, kind,
+                      seed % 100000, active.c_str());
         t.kinds.push_back(std::string("nmpc corrupt ") + kind);
         break;
       }
@@ -496,7 +512,8 @@ Trial random_trial(int id, const std::string& mode, unsigned seed) {
         if (end != std::string::npos) planned.insert(t.flags.substr(begin, end - begin));
       }
     if (planned.count(t.chaos->service) != 0) {
-      const std::string old_kind = std::string("from outside: SIG") + sigabbrev_np(t.chaos->signal) + " " + t.chaos->service;
+      const std::string old_kind =
+          std::string("from outside: SIG") + sigabbrev_np(t.chaos->signal) + " " + t.chaos->service;
       t.kinds.erase(std::remove(t.kinds.begin(), t.kinds.end(), old_kind), t.kinds.end());
       std::optional<std::string> other;
       for (const char* service : {"nmpc", "perception", "governor"})
@@ -536,7 +553,8 @@ double machine_stall_within(const WakeupProbes& probes, long long from_ns, long 
 void weigh_against_machine(const WakeupProbes& probes, Outcome* o) {
   o->gap_machine_stall_s = machine_stall_within(probes, o->gap_window_ns.first, o->gap_window_ns.second);
   for (const auto& [from, to] : o->gaps_over)
-    o->gaps_over_beyond_stalls += 1e-9 * static_cast<double>(to - from) - machine_stall_within(probes, from, to) > 1.5 * kTs;
+    o->gaps_over_beyond_stalls +=
+        1e-9 * static_cast<double>(to - from) - machine_stall_within(probes, from, to) > 1.5 * kTs;
 }
 
 // Runs `trials` in `parallel` workers; each trial's namespace and domain are its own. With a
@@ -551,15 +569,20 @@ std::vector<Outcome> run_all(const std::vector<Trial>& trials, const std::string
       outcomes[i] = run_trial(trials[i], root + "/trial" + std::to_string(trials[i].id));
       if (probes) weigh_against_machine(*probes, &outcomes[i]);
       std::lock_guard<std::mutex> lock(print);
-      std::printf("trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f, "
-                  "machine stall %.3f, at %.2f s) "
-                  "fallback %ld degraded %ld final r* %s (%.3f m):%s\n",
-                  trials[i].id, trials[i].mode.c_str(), trials[i].seed, outcomes[i].exit_code, outcomes[i].violations,
-                  outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].gap_state_interval_s,
-                  outcomes[i].gap_governor_step_s, outcomes[i].gap_machine_stall_s, outcomes[i].gap_at_s, outcomes[i].fallback_steps,
-                  outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
-                  outcomes[i].final_error_m,
-                  (trials[i].flags + (trials[i].chaos ? describe(*trials[i].chaos) + (outcomes[i].chaos_delivered ? "" : " (not delivered: the run ended first)") : "")).c_str());
+      std::printf(
+          "trial %2d %-8s seed %10u exit %d violations %ld no-command %ld gap %.3f s (states %.3f, step %.3f, "
+          "machine stall %.3f, at %.2f s) "
+          "fallback %ld degraded %ld final r* %s (%.3f m):%s\n",
+          trials[i].id, trials[i].mode.c_str(), trials[i].seed, outcomes[i].exit_code, outcomes[i].violations,
+          outcomes[i].steps_without_command, outcomes[i].max_command_gap_s, outcomes[i].gap_state_interval_s,
+          outcomes[i].gap_governor_step_s, outcomes[i].gap_machine_stall_s, outcomes[i].gap_at_s,
+          outcomes[i].fallback_steps, outcomes[i].degraded_steps, outcomes[i].reached_final ? "reached" : "NOT reached",
+          outcomes[i].final_error_m,
+          (trials[i].flags + (trials[i].chaos
+                                  ? describe(*trials[i].chaos) +
+                                        (outcomes[i].chaos_delivered ? "" : " (not delivered: the run ended first)")
+                                  : ""))
+              .c_str());
       std::fflush(stdout);
     }
   };
@@ -670,14 +693,18 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
     // the supervisor's 200 ms backoff: counted).
     chaos_deaths_listed += chaos_death && o.chaos_death_listed;
     chaos_restarts += chaos_death && o.chaos_restarted;
-    if (chaos_death && !o.chaos_death_listed) failures.push_back(trial + "summary.json does not list the death from outside");
+    if (chaos_death && !o.chaos_death_listed)
+      failures.push_back(trial + "summary.json does not list the death from outside");
     if (chaos_death && realtime_trial && !o.chaos_restarted)
       failures.push_back(trial + "summary.json does not list the restart of the service killed from outside");
-    if (!o.completed) failures.push_back(trial + "did not complete, exit " + std::to_string(o.exit_code) + "; its output ends\n" + tail(o.output, 8));
+    if (!o.completed)
+      failures.push_back(trial + "did not complete, exit " + std::to_string(o.exit_code) + "; its output ends\n" +
+                         tail(o.output, 8));
     if (o.violations != 0) failures.push_back(trial + std::to_string(o.violations) + " constraint violations");
     if (!realtime_trial && o.steps_without_command != 0 && !governor_from_outside)
       failures.push_back(trial + std::to_string(o.steps_without_command) + " steps without a command");
-    if (!o.reached_final) failures.push_back(trial + "final r* not reached, final error " + std::to_string(o.final_error_m) + " m");
+    if (!o.reached_final)
+      failures.push_back(trial + "final r* not reached, final error " + std::to_string(o.final_error_m) + " m");
   }
   std::ostringstream table;
   table << "| figure | value |\n|---|---|\n";
@@ -692,17 +719,19 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   table << " |\n";
   table << "| faults from outside (a signal by pid) delivered while the run flew | " << chaos_delivered << " of "
         << chaos_drawn << " drawn (the rest: the lockstep flight ended before their time) |\n";
-  table << "| deaths from outside (SIGKILL, SIGSEGV): listed in summary.json / the service started again within the flight | "
+  table << "| deaths from outside (SIGKILL, SIGSEGV): listed in summary.json / the service started again within the "
+           "flight | "
         << chaos_deaths_listed << " / " << chaos_restarts << " of " << chaos_deaths << " |\n";
   table << "| runs that did not complete | " << failed_runs << " |\n";
   table << "| constraint violations | " << violations << " |\n";
   table << "| steps without a command, lockstep | " << without_command_lockstep << " |\n";
   table << "| steps without a command, real time (timing: reported, not asserted) | " << without_command_realtime
         << " |\n";
-  table << "| steps without a command in the trials whose governor was killed or stopped from outside (the plant's failsafe; left out of the rows around) | "
+  table << "| steps without a command in the trials whose governor was killed or stopped from outside (the plant's "
+           "failsafe; left out of the rows around) | "
         << without_command_governor_down << " in " << governor_down_trials << " trials |\n";
-  table << "| max command gap, real time (between the governor's writes) | " << gap * 1e3 << " ms (1.5 Ts = "
-        << 1.5 * kTs * 1e3 << " ms) |\n";
+  table << "| max command gap, real time (between the governor's writes) | " << gap * 1e3
+        << " ms (1.5 Ts = " << 1.5 * kTs * 1e3 << " ms) |\n";
   table << "| the largest gap's plant state interval / governor step (state taken → command written) | "
         << gap_state_interval * 1e3 << " ms / " << gap_governor_step * 1e3 << " ms (Ts = " << kTs * 1e3
         << " ms, NMPC deadline " << kRealTimeDeadlineMs << " ms) |\n";
@@ -712,7 +741,8 @@ TEST(FaultSuite, RandomisedTrialsStaySafeAndReachTheFinalTarget) {
   table << "| real-time trials with a gap over 1.5 Ts | " << gaps_over << " of " << realtime_timed << " |\n";
   table << "| real-time trials with a gap over 1.5 Ts even without the machine's stall within it | "
         << gaps_over_beyond_stalls << " of " << realtime_timed << " |\n";
-  table << "| the machine during the real-time trials (wake-up probes: one per CPU, SCHED_FIFO 30, above the loop, 5 ms periods) | "
+  table << "| the machine during the real-time trials (wake-up probes: one per CPU, SCHED_FIFO 30, above the loop, 5 "
+           "ms periods) | "
         << probe_summary << " |\n";
   table << "| fallback steps (POSS) | " << fallback << " |\n";
   table << "| degraded-mode steps (ERG+PSC) | " << degraded << " |\n";
@@ -886,10 +916,9 @@ TEST_P(RecorderFrozen, BehindALockstepLoopLosesNoStep) {
   std::filesystem::create_directories(root);
   const int domain = kFirstDomain + (vendor == "fastdds" ? 5 : 4);
   const std::string command = std::string("exec ") + FG_NETNS_RUN + " " + FG_FGCTL +
-                              " run --quiet --no-figures --mode lockstep --dds-vendor " + vendor +
-                              " --domain " + std::to_string(domain) + " --scenario " +
-                              scenario("tests/faults/fault_fig3") + " --out " + dir + " --timeout-s 120 > " + root +
-                              "/fgctl.out 2>&1";
+                              " run --quiet --no-figures --mode lockstep --dds-vendor " + vendor + " --domain " +
+                              std::to_string(domain) + " --scenario " + scenario("tests/faults/fault_fig3") +
+                              " --out " + dir + " --timeout-s 120 > " + root + "/fgctl.out 2>&1";
   // netns_run.sh, unshare and sh each exec the next: the child's pid is fgctl's.
   const pid_t fgctl = fork();
   ASSERT_GE(fgctl, 0);

@@ -86,7 +86,8 @@ dds::Writer<T> writer_of(Topic<T>& topic) {
 
 // Discovery as a table, writer -> the name of its participant ("" when not of this run); a writer
 // not in the table is one discovery has not named yet (WriterFilter::WriterService).
-inline std::function<std::optional<std::string>(const std::string&)> discovery_of(std::map<std::string, std::string> table) {
+inline std::function<std::optional<std::string>(const std::string&)> discovery_of(
+    std::map<std::string, std::string> table) {
   return [table = std::move(table)](const std::string& writer) -> std::optional<std::string> {
     const auto it = table.find(writer);
     if (it == table.end()) return std::nullopt;

@@ -30,3 +30,11 @@ set_tests_properties(bench_table1 PROPERTIES LABELS system TIMEOUT 120)
 add_test(NAME dds_pingpong
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_pingpong_test.sh ${CMAKE_BINARY_DIR}/bench ${CMAKE_SOURCE_DIR})
 set_tests_properties(dds_pingpong PROPERTIES LABELS system TIMEOUT 120)
+
+# Every C++ source formatted as .clang-format says (scripts/format.sh --check).
+add_test(NAME source_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(source_format PROPERTIES LABELS system TIMEOUT 300)
+
+# The layering of docs/ARCHITECTURE.md on every include of common/ and services/.
+add_test(NAME source_layering COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/check_layering.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(source_layering PROPERTIES LABELS system TIMEOUT 60)

@@ -5,6 +5,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,7 +13,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -22,14 +22,16 @@ using fg::testing::read_summary;
 
 fg::testing::ProcessResult run(const std::string& args) { return fg::testing::run_fgctl(FG_FGCTL, args); }
 
-
 std::string out_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fgctl_sim_test_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("fgctl_sim_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir.string();
 }
 
-std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto"; }
+std::string scenario(const std::string& name) {
+  return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto";
+}
 
 // The analytic r* of the last target of Fig. 3: on the bisector through [1, 1], at clearance δ_o
 // from the obstacle of radius 0.5 centred there.
@@ -60,7 +62,8 @@ void expect_safe_and_complete(const fg::record::RunSummary& s, bool every_target
 
 TEST(FgctlSim, ErgPscFliesFig3LongSafelyToEveryTargetAndToRStar) {
   const std::string dir = out_dir("long");
-  const ProcessResult r = run("sim --quiet --controller erg-psc --scenario " + scenario("paper_fig3_long") + " --out " + dir);
+  const ProcessResult r =
+      run("sim --quiet --controller erg-psc --scenario " + scenario("paper_fig3_long") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = read_summary(dir);
   EXPECT_EQ(s.controller(), "erg-psc");
@@ -83,7 +86,8 @@ TEST(FgctlSim, ErgPscFliesFig3LongSafelyToEveryTargetAndToRStar) {
 
 TEST(FgctlSim, ErgPscFliesFig3Safely) {
   const std::string dir = out_dir("fig3");
-  const ProcessResult r = run("sim --quiet --controller erg-psc --scenario " + scenario("paper_fig3") + " --out " + dir);
+  const ProcessResult r =
+      run("sim --quiet --controller erg-psc --scenario " + scenario("paper_fig3") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   expect_safe_and_complete(read_summary(dir), false);
   std::filesystem::remove_all(dir);
@@ -96,8 +100,8 @@ class FgNmpcHorizon : public ::testing::TestWithParam<int> {};
 TEST_P(FgNmpcHorizon, FliesFig3SafelyToEveryTargetAndToRStar) {
   const int horizon = GetParam();
   const std::string dir = out_dir("fg" + std::to_string(horizon));
-  const ProcessResult r = run("sim --quiet --controller fg-nmpc --horizon " + std::to_string(horizon) +
-                              " --scenario " + scenario("paper_fig3") + " --out " + dir);
+  const ProcessResult r = run("sim --quiet --controller fg-nmpc --horizon " + std::to_string(horizon) + " --scenario " +
+                              scenario("paper_fig3") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = read_summary(dir);
   EXPECT_EQ(s.controller(), "fg-nmpc");
@@ -112,7 +116,8 @@ INSTANTIATE_TEST_SUITE_P(TableOne, FgNmpcHorizon, ::testing::Values(5, 10, 15, 4
 // what happened (the paper: it fails on the far targets).
 TEST(FgctlSim, UngovernedNmpcRunsAndReportsItsOutcome) {
   const std::string dir = out_dir("nmpc");
-  const ProcessResult r = run("sim --quiet --controller nmpc --horizon 5 --scenario " + scenario("paper_fig3") + " --out " + dir);
+  const ProcessResult r =
+      run("sim --quiet --controller nmpc --horizon 5 --scenario " + scenario("paper_fig3") + " --out " + dir);
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 4) << r.output;
   const auto s = read_summary(dir);
   EXPECT_EQ(s.controller(), "nmpc");
@@ -123,7 +128,8 @@ TEST(FgctlSim, UngovernedNmpcRunsAndReportsItsOutcome) {
 
 TEST(FgctlSim, BadInputGetsAClearErrorAndMeaningfulExitCode) {
   const std::string bad = out_dir("bad") + ".textproto";
-  std::ofstream(bad) << "world { obstacles { circle { center: [3, 0] radius: 0 } } }\nmission { targets { time: 0 r: [1, 0] } duration: 1 }\n";
+  std::ofstream(bad) << "world { obstacles { circle { center: [3, 0] radius: 0 } } }\nmission { targets { time: 0 r: "
+                        "[1, 0] } duration: 1 }\n";
   ProcessResult r = run("sim --scenario " + bad);
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find(bad + ":1:"), std::string::npos) << r.output;

@@ -20,7 +20,9 @@ class StaticAdmissibility {
   using Reference = typename Model::Reference;
 
   StaticAdmissibility(const Model& model, const geometry::ObstacleMap& map, const GovernorTuning& tuning)
-      : model_(&model), map_(&map), box_fraction_(tuning.static_box_margin_fraction),
+      : model_(&model),
+        map_(&map),
+        box_fraction_(tuning.static_box_margin_fraction),
         obstacle_clearance_(tuning.nf_static_margin) {}
 
   static bool inside_shrunk_box(double value, double lower, double upper, double fraction) {
@@ -102,7 +104,8 @@ class StaticAdmissibility {
 
  private:
   // The fixed point of the projection of `target` onto the level C = δ_o, iterated from `start`.
-  Eigen::Vector3d project_to_level(const Eigen::Vector3d& target, const Eigen::Vector3d& start, int max_iterations) const {
+  Eigen::Vector3d project_to_level(const Eigen::Vector3d& target, const Eigen::Vector3d& start,
+                                   int max_iterations) const {
     Eigen::Vector3d p = start;
     for (int it = 0; it < max_iterations; ++it) {
       const auto nearest = map_->nearest(p);

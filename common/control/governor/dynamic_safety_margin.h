@@ -27,16 +27,16 @@
 namespace fg::control {
 
 struct DsmParts {
-  double value = 0.0;             // Δ = min(Δ_traj, Δ_TE) (21a)
-  double trajectory = 0.0;        // Δ_traj (21d)
-  double terminal_energy = 0.0;   // Δ_TE (21e)
-  std::vector<double> inputs;     // per input: scaled margin to its bounds over the prediction
-  std::vector<double> states;     // per state bound of the model
-  double obstacles = 0.0;         // scaled clearance minus robustness margin
-  double known_region = 0.0;      // scaled margin to the known region's boundary (+inf without one)
-  double energy = 0.0;            // E(x(N_FG|k), v)
-  double energy_max = 0.0;        // E_max(v)
-  int critical_step = 0;          // prediction step i of the smallest Δ_traj term
+  double value = 0.0;            // Δ = min(Δ_traj, Δ_TE) (21a)
+  double trajectory = 0.0;       // Δ_traj (21d)
+  double terminal_energy = 0.0;  // Δ_TE (21e)
+  std::vector<double> inputs;    // per input: scaled margin to its bounds over the prediction
+  std::vector<double> states;    // per state bound of the model
+  double obstacles = 0.0;        // scaled clearance minus robustness margin
+  double known_region = 0.0;     // scaled margin to the known region's boundary (+inf without one)
+  double energy = 0.0;           // E(x(N_FG|k), v)
+  double energy_max = 0.0;       // E_max(v)
+  int critical_step = 0;         // prediction step i of the smallest Δ_traj term
 };
 
 template <class Model>
@@ -86,12 +86,14 @@ class DynamicSafetyMargin {
     double e_max = kInf;
     for (int j = 0; j < NU; ++j) {
       if (input_metric_(j) <= 0.0) continue;  // the PSC does not act through this input
-      e_max = std::min({e_max, level(upper_(j) - u_eq(j), input_metric_(j)), level(u_eq(j) - lower_(j), input_metric_(j))});
+      e_max =
+          std::min({e_max, level(upper_(j) - u_eq(j), input_metric_(j)), level(u_eq(j) - lower_(j), input_metric_(j))});
     }
     const auto& bounds = plant.state_bounds();
     for (std::size_t b = 0; b < bounds.size(); ++b) {
       const double value = x_eq(bounds[b].index);
-      const double upper = bounds[b].upper - tuning_.state_bound_margin, lower = bounds[b].lower + tuning_.state_bound_margin;
+      const double upper = bounds[b].upper - tuning_.state_bound_margin,
+                   lower = bounds[b].lower + tuning_.state_bound_margin;
       e_max = std::min({e_max, level(upper - value, state_metric_[b]), level(value - lower, state_metric_[b])});
     }
     // Only obstacles with margin² / λ_max < e_max can lower it: margin < sqrt(e_max λ_max).
@@ -103,7 +105,8 @@ class DynamicSafetyMargin {
     }
     if (has_known_region()) {  // the ball's tangent half-space at the point nearest to v
       const Eigen::Vector3d offset = plant.reference_position(v) - region_centre_;
-      const Eigen::Vector3d n = offset.norm() > 1e-12 ? Eigen::Vector3d(-offset.normalized()) : Eigen::Vector3d::UnitX();
+      const Eigen::Vector3d n =
+          offset.norm() > 1e-12 ? Eigen::Vector3d(-offset.normalized()) : Eigen::Vector3d::UnitX();
       e_max = std::min(e_max, level(region_margin(plant.reference_position(v)), n.dot(position_metric_ * n)));
     }
     return e_max;
@@ -141,14 +144,16 @@ class DynamicSafetyMargin {
         for (std::size_t b = 0; b < bounds.size(); ++b) {
           const int s = bounds[b].index;
           const InterSampleRange range = hermite_range(x(s), rate(s), x_next(s), rate_next(s), model.sample_time());
-          const double m = tuning_.state_margin_scale *
-                           (std::min(range.lower - bounds[b].lower, bounds[b].upper - range.upper) - tuning_.state_bound_margin);
+          const double m =
+              tuning_.state_margin_scale *
+              (std::min(range.lower - bounds[b].lower, bounds[b].upper - range.upper) - tuning_.state_bound_margin);
           parts.states[b] = std::min(parts.states[b], m);
           worst = std::min(worst, m);
         }
       }
       if (map_->size() > 0) {
-        const double m = tuning_.obstacle_margin_scale * (map_->min_distance(plant.position(x)) - tuning_.obstacle_margin);
+        const double m =
+            tuning_.obstacle_margin_scale * (map_->min_distance(plant.position(x)) - tuning_.obstacle_margin);
         parts.obstacles = std::min(parts.obstacles, m);
         worst = std::min(worst, m);
       }
@@ -167,7 +172,7 @@ class DynamicSafetyMargin {
     parts.energy = law_->energy(x, x_eq);  // E(x(N_FG|k), v)
     parts.energy_max = energy_max(v);
     parts.terminal_energy = tuning_.terminal_energy_scale * (parts.energy_max - parts.energy);  // (21e)
-    parts.value = std::min(parts.trajectory, parts.terminal_energy);                           // (21a)
+    parts.value = std::min(parts.trajectory, parts.terminal_energy);                            // (21a)
     return parts;
   }
 
@@ -181,7 +186,7 @@ class DynamicSafetyMargin {
   Eigen::Matrix3d position_metric_;
   double position_metric_max_ = 0.0;
   Eigen::Vector3d region_centre_ = Eigen::Vector3d::Zero();
-  double region_radius_ = 0.0;  // <= 0: no known region
+  double region_radius_ = 0.0;                           // <= 0: no known region
   mutable std::vector<geometry::DistanceQuery> nearby_;  // scratch, reused between calls
 };
 

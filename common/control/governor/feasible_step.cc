@@ -31,7 +31,9 @@ FeasibleStep FeasibleStepProjection::project(const Eigen::Vector3d& v, const Eig
     a.row(j) = nearby_[static_cast<std::size_t>(j)].gradient.transpose();
     b(j) = level_ - nearby_[static_cast<std::size_t>(j)].distance + kInsideSlack;
   }
-  auto feasible = [&](const Eigen::Vector3d& d) { return m == 0 || ((a * d - b).array() >= -kFeasibilityTolerance).all(); };
+  auto feasible = [&](const Eigen::Vector3d& d) {
+    return m == 0 || ((a * d - b).array() >= -kFeasibilityTolerance).all();
+  };
   if (feasible(desired)) {
     out.feasible = true;
     return out;

@@ -25,7 +25,8 @@ class FeasibleStepProjection {
   explicit FeasibleStepProjection(double level) : level_(level) {}
 
   // argmin ‖d − desired‖ s.t. C_j(v) + ∇C_j(v)·d >= level for the obstacles within reach of v + d.
-  FeasibleStep project(const Eigen::Vector3d& v, const Eigen::Vector3d& desired, const geometry::ObstacleMap& map) const;
+  FeasibleStep project(const Eigen::Vector3d& v, const Eigen::Vector3d& desired,
+                       const geometry::ObstacleMap& map) const;
 
  private:
   static constexpr int kMaxConstraints = 8;  // nearest obstacles kept; active sets are enumerated

@@ -27,8 +27,8 @@ inline InterSampleRange hermite_range(double p0, double d0, double p1, double d1
   auto include = [&](double s) {
     if (!(s > 0.0 && s < 1.0)) return;
     const double s2 = s * s, s3 = s2 * s;
-    const double p = (2.0 * s3 - 3.0 * s2 + 1.0) * p0 + (s3 - 2.0 * s2 + s) * m0 + (-2.0 * s3 + 3.0 * s2) * p1 +
-                     (s3 - s2) * m1;
+    const double p =
+        (2.0 * s3 - 3.0 * s2 + 1.0) * p0 + (s3 - 2.0 * s2 + s) * m0 + (-2.0 * s3 + 3.0 * s2) * p1 + (s3 - s2) * m1;
     range.lower = std::min(range.lower, p);
     range.upper = std::max(range.upper, p);
   };

@@ -22,8 +22,12 @@ constexpr int kSegmentSearchIterations = 40;  // golden-section steps: (0.618)^4
 }  // namespace
 
 NavigationField::NavigationField(const GovernorTuning& tuning)
-    : eta_(tuning.nf_smoothing), zeta_(tuning.nf_influence), delta_(tuning.nf_static_margin),
-      alpha_(tuning.nf_circulation), boundary_alpha_(tuning.nf_boundary_circulation), mode_(tuning.nf_mode) {}
+    : eta_(tuning.nf_smoothing),
+      zeta_(tuning.nf_influence),
+      delta_(tuning.nf_static_margin),
+      alpha_(tuning.nf_circulation),
+      boundary_alpha_(tuning.nf_boundary_circulation),
+      mode_(tuning.nf_mode) {}
 
 void NavigationField::reset() {
   commitments_.clear();
@@ -119,11 +123,9 @@ NavigationFieldParts NavigationField::evaluate(const Eigen::Vector3d& v, const E
   NavigationFieldParts parts;
   const Eigen::Vector3d to_target = r - v;
   parts.attraction = to_target / std::max(to_target.norm(), eta_);  // (24a)
-  map.within(v, zeta_, nearby_);  // nearest first
-  if (mode_ == NavigationFieldMode::kCommittedSide)
-    committed_terms(v, goal, map, parts);
-  else if (!nearby_.empty())
-    paper_terms(parts);
+  map.within(v, zeta_, nearby_);                                    // nearest first
+  if (mode_ == NavigationFieldMode::kCommittedSide) committed_terms(v, goal, map, parts);
+  else if (!nearby_.empty()) paper_terms(parts);
   return parts;
 }
 
@@ -157,13 +159,14 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
     committed_goal_ = goal;
   }
   // Choices are released for the obstacles v has left (C_j > ζ).
-  commitments_.erase(std::remove_if(commitments_.begin(), commitments_.end(),
-                                    [&](const Commitment& c) {
-                                      return std::none_of(nearby_.begin(), nearby_.end(), [&](const geometry::DistanceQuery& q) {
-                                        return geometry::support_point(map.spec(q.obstacle), Eigen::Vector3d::Zero()) == c.key;
-                                      });
-                                    }),
-                     commitments_.end());
+  commitments_.erase(
+      std::remove_if(commitments_.begin(), commitments_.end(),
+                     [&](const Commitment& c) {
+                       return std::none_of(nearby_.begin(), nearby_.end(), [&](const geometry::DistanceQuery& q) {
+                         return geometry::support_point(map.spec(q.obstacle), Eigen::Vector3d::Zero()) == c.key;
+                       });
+                     }),
+      commitments_.end());
   if (nearby_.empty()) return;
   const auto& worst = nearby_.front();
   parts.worst_obstacle = worst.obstacle;
@@ -183,7 +186,8 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
     // The way to r* is free, or only grazes a boundary. Where r* lies on the boundary v is on (an
     // inadmissible r: r* on the obstacle r is in), circulation leads along it toward r*, as the
     // paper's sign rule does; elsewhere attraction and repulsion alone.
-    const bool goal_on_worst = worst.distance < zeta_ && map.distance(worst.obstacle, goal).distance < delta_ + kOnBoundary;
+    const bool goal_on_worst =
+        worst.distance < zeta_ && map.distance(worst.obstacle, goal).distance < delta_ + kOnBoundary;
     if (goal_on_worst) {
       Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ().cross(worst.gradient);
       if (tangent.norm() > 1e-9) {
@@ -230,7 +234,8 @@ void NavigationField::committed_terms(const Eigen::Vector3d& v, const Eigen::Vec
 // and δ_o) on either side of the line v → r, the one with the shorter path v → point → r.
 int NavigationField::shorter_side(const Eigen::Vector3d& v, const Eigen::Vector3d& r, const geometry::ObstacleMap& map,
                                   const Eigen::Vector3d& normal, const std::vector<int>& clusters) {
-  const Eigen::Vector3d along = (r - v).norm() > 1e-12 ? Eigen::Vector3d((r - v).normalized()) : Eigen::Vector3d(-normal);
+  const Eigen::Vector3d along =
+      (r - v).norm() > 1e-12 ? Eigen::Vector3d((r - v).normalized()) : Eigen::Vector3d(-normal);
   Eigen::Vector3d lateral = Eigen::Vector3d::UnitZ().cross(along);  // left of the way v → r
   if (lateral.norm() < 1e-9) lateral = Eigen::Vector3d::UnitX().cross(along);
   lateral.normalize();

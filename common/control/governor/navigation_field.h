@@ -53,8 +53,8 @@ class NavigationField {
 
   // Whether the segment from v to r comes closer to obstacle j than `level` (the signed distance is
   // convex along a segment, so a minimum search along it is exact).
-  static bool blocks(const geometry::ObstacleMap& map, int obstacle, const Eigen::Vector3d& v,
-                     const Eigen::Vector3d& r, double level);
+  static bool blocks(const geometry::ObstacleMap& map, int obstacle, const Eigen::Vector3d& v, const Eigen::Vector3d& r,
+                     double level);
 
   // ρ(v, r) in world coordinates (positions of the vehicle's reference). `goal` is the point of R_δ
   // the vehicle is to reach, r* (r itself when admissible): only the committed-side mode uses it, and
@@ -89,12 +89,12 @@ class NavigationField {
   NavigationFieldMode mode_;
   std::vector<Commitment> commitments_;
   Eigen::Vector3d committed_goal_ = Eigen::Vector3d::Constant(1e300);  // the r* they were made for
-  std::vector<geometry::DistanceQuery> nearby_;    // scratch, reused between calls
-  std::vector<geometry::DistanceQuery> blocking_;  // scratch
-  std::vector<geometry::DistanceQuery> candidates_;  // scratch
+  std::vector<geometry::DistanceQuery> nearby_;                        // scratch, reused between calls
+  std::vector<geometry::DistanceQuery> blocking_;                      // scratch
+  std::vector<geometry::DistanceQuery> candidates_;                    // scratch
   std::uint64_t cluster_version_ = 0;
-  std::vector<int> cluster_of_;               // per obstacle, -1: not yet known
-  std::vector<std::vector<int>> members_;     // per cluster found
+  std::vector<int> cluster_of_;            // per obstacle, -1: not yet known
+  std::vector<std::vector<int>> members_;  // per cluster found
 };
 
 }  // namespace fg::control

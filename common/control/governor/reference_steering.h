@@ -34,8 +34,13 @@ class ReferenceSteering {
   using Reference = typename Model::Reference;
 
   ReferenceSteering(const Model& model, const geometry::ObstacleMap& map, const GovernorTuning& tuning)
-      : model_(&model), map_(&map), tuning_(tuning), schedule_(tuning), admissible_(model, map, tuning),
-        field_(tuning), projection_(tuning.nf_static_margin) {}
+      : model_(&model),
+        map_(&map),
+        tuning_(tuning),
+        schedule_(tuning),
+        admissible_(model, map, tuning),
+        field_(tuning),
+        projection_(tuning.nf_static_margin) {}
 
   void reset() {
     field_.reset();
@@ -44,7 +49,7 @@ class ReferenceSteering {
 
   // Lines 11-18 from v(k−1) toward r(k), with Δ⁺ and the guess κ(k) of line 12.
   ReferenceGuess guess(const Eigen::Vector3d& v_previous, const Eigen::Vector3d& r, double dsm_plus, double kappa) {
-    const Eigen::Vector3d rho = field_.evaluate(v_previous, r, goal(v_previous, r), *map_).total();  // line 11
+    const Eigen::Vector3d rho = field_.evaluate(v_previous, r, goal(v_previous, r), *map_).total();     // line 11
     auto in_v_delta = [&](const Eigen::Vector3d& v) { return admissible_.contains(to_reference(v)); };  // line 15
     if (!committed()) return guess_reference(v_previous, r, dsm_plus, rho, kappa, tuning_, schedule_, in_v_delta);
     return guess_reference(v_previous, r, dsm_plus, rho, kappa, tuning_, schedule_, in_v_delta,
@@ -62,7 +67,9 @@ class ReferenceSteering {
       target_version_ = map_->version();
       const auto& plant = model_->continuous();
       target_ = plant.reference_position(
-          admissible_.closest_admissible_set(plant.reference_from_position(r), plant.reference_from_position(v_previous)).front());
+          admissible_
+              .closest_admissible_set(plant.reference_from_position(r), plant.reference_from_position(v_previous))
+              .front());
     }
     return target_;
   }

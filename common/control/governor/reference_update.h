@@ -41,8 +41,8 @@ ReferenceGuess guess_reference(const Eigen::Vector3d& v_previous, const Eigen::V
     const Eigen::Vector3d line_14 = step * v_dot / std::max(v_dot.norm(), tuning.nf_smoothing);  // line 14
     guess.v = v_previous + shape_step(v_previous, line_14);
     guess.admissible = is_admissible(guess.v);
-    if (guess.admissible) break;      // lines 15-16
-    kappa = schedule.shrink(kappa);   // line 18
+    if (guess.admissible) break;     // lines 15-16
+    kappa = schedule.shrink(kappa);  // line 18
   }
   guess.kappa = kappa;
   return guess;

@@ -25,8 +25,8 @@ double inter_sample_state_margin(const Model& model, const Trajectory<Model>& tr
     const auto& u = trajectory.inputs[static_cast<std::size_t>(i)];
     const auto rate = plant.derivative(x, u), rate_next = plant.derivative(x_next, u);
     for (const auto& b : bounds) {
-      const InterSampleRange range = hermite_range(x(b.index), rate(b.index), x_next(b.index), rate_next(b.index),
-                                                   model.sample_time());
+      const InterSampleRange range =
+          hermite_range(x(b.index), rate(b.index), x_next(b.index), rate_next(b.index), model.sample_time());
       margin = std::min({margin, range.lower - b.lower, b.upper - range.upper});
     }
   }

@@ -24,7 +24,7 @@ template <class Model>
 struct NmpcReply {
   bool solved = false;  // the OCP was solved (line 23's "line 20 solved")
   SqpStatus status = SqpStatus::kNonFiniteInput;
-  std::string reason;   // why not, when !solved
+  std::string reason;  // why not, when !solved
   Trajectory<Model> solution;
   int sqp_iterations = 0;
   int qp_iterations = 0;

@@ -20,12 +20,12 @@
 namespace fg::control::nmpc {
 
 struct OcpSettings {
-  int horizon = 5;                 // N
-  double obstacle_margin = 0.02;   // [m]
+  int horizon = 5;                // N
+  double obstacle_margin = 0.02;  // [m]
   double state_bound_margin = 0.01;
-  double slack_weight = 1e6;       // Rs
-  int obstacle_rows = 15;          // obstacle rows per stage: the nearest ones (the map's size if smaller)
-  double obstacle_cutoff = 3.0;    // [m] obstacles farther than this from a node get an inactive row
+  double slack_weight = 1e6;     // Rs
+  int obstacle_rows = 15;        // obstacle rows per stage: the nearest ones (the map's size if smaller)
+  double obstacle_cutoff = 3.0;  // [m] obstacles farther than this from a node get an inactive row
 };
 
 template <class Model>
@@ -56,7 +56,8 @@ class Ocp {
   // Soft rows per node: two per state bound, then the obstacle rows. Node 0 has them too (ξ_0 = x(k)
   // is fixed, so they are constant there: a slack absorbs what x(k) may violate).
   int soft_rows(const geometry::ObstacleMap& map) const {
-    return 2 * static_cast<int>(law_->model().continuous().state_bounds().size()) + std::min(map.size(), settings_.obstacle_rows);
+    return 2 * static_cast<int>(law_->model().continuous().state_bounds().size()) +
+           std::min(map.size(), settings_.obstacle_rows);
   }
   qp::Dimensions dimensions(const geometry::ObstacleMap& map) const {
     return qp::Dimensions::uniform(settings_.horizon, soft_rows(map));
@@ -64,7 +65,7 @@ class Ocp {
 
   // The soft constraint rows g(ξ) <= 0 at one node, with their gradients (rows of E).
   struct NodeConstraints {
-    Eigen::VectorXd value;                                     // g(ξ_i)
+    Eigen::VectorXd value;  // g(ξ_i)
     Eigen::Matrix<double, Eigen::Dynamic, NX, Eigen::RowMajor> gradient;
   };
   void node_constraints(const State& x, const geometry::ObstacleMap& map, NodeConstraints* out) const {
@@ -120,7 +121,8 @@ class Ocp {
     double v = (t.states.front() - x0).template lpNorm<1>();
     for (int i = 0; i < settings_.horizon; ++i)
       v += (law_->model().step(t.states[static_cast<std::size_t>(i)], t.inputs[static_cast<std::size_t>(i)]) -
-            t.states[static_cast<std::size_t>(i) + 1]).template lpNorm<1>();
+            t.states[static_cast<std::size_t>(i) + 1])
+               .template lpNorm<1>();
     return v;
   }
 
@@ -133,7 +135,8 @@ class Ocp {
   // semidefinite cone (kProjected: convex).
   enum class Curvature { kExact, kProjected };
   void linearize(const Trajectory<Model>& t, const State& x0, const Reference& v, const geometry::ObstacleMap& map,
-                 Problem* qp, const std::vector<State>* costates = nullptr, Curvature curvature = Curvature::kProjected) const {
+                 Problem* qp, const std::vector<State>* costates = nullptr,
+                 Curvature curvature = Curvature::kProjected) const {
     const auto& model = law_->model();
     const auto& plant = model.continuous();
     const State x_eq = plant.equilibrium_state(v);
@@ -151,7 +154,7 @@ class Ocp {
       stage.q = 2.0 * q_ * (xi - x_eq);  // (36)
       stage.r = 2.0 * r_ * (ui - u_eq);
       State fx;
-      model.jacobians(xi, ui, &stage.A, &stage.B, &fx);       // (33)
+      model.jacobians(xi, ui, &stage.A, &stage.B, &fx);  // (33)
       stage.d = fx - t.states[static_cast<std::size_t>(i) + 1];
       stage.lb = lower_ - ui;
       stage.ub = upper_ - ui;
@@ -199,15 +202,19 @@ class Ocp {
     }
     const Eigen::SelfAdjointEigenSolver<Joint> eigen(h);
     const double floor = kCurvatureFloor * std::max(1.0, eigen.eigenvalues().cwiseAbs().maxCoeff());
-    const Joint projected = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(floor).asDiagonal() * eigen.eigenvectors().transpose();
-    stage->Q = 0.5 * (projected.template topLeftCorner<NX, NX>() + projected.template topLeftCorner<NX, NX>().transpose());
-    stage->R = 0.5 * (projected.template bottomRightCorner<NU, NU>() + projected.template bottomRightCorner<NU, NU>().transpose());
+    const Joint projected =
+        eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(floor).asDiagonal() * eigen.eigenvectors().transpose();
+    stage->Q =
+        0.5 * (projected.template topLeftCorner<NX, NX>() + projected.template topLeftCorner<NX, NX>().transpose());
+    stage->R = 0.5 * (projected.template bottomRightCorner<NU, NU>() +
+                      projected.template bottomRightCorner<NU, NU>().transpose());
     stage->S = projected.template bottomLeftCorner<NU, NX>();
   }
   static constexpr double kCurvatureFloor = 1e-9;
 
   template <class Rows>
-  void fill_rows(const State& x, const geometry::ObstacleMap& map, Rows* e, Eigen::VectorXd* c, Eigen::VectorXd* rs) const {
+  void fill_rows(const State& x, const geometry::ObstacleMap& map, Rows* e, Eigen::VectorXd* c,
+                 Eigen::VectorXd* rs) const {
     node_constraints(x, map, &scratch_);
     *e = scratch_.gradient;  // soft rows E δξ + c <= s (32d)
     *c = scratch_.value;

@@ -52,8 +52,8 @@ inline std::vector<double> read_numbers(std::istream& in, const std::string& nam
   std::vector<double> values;
   for (double value; fields >> value;) values.push_back(value);
   if (static_cast<int>(values.size()) != count)
-    throw std::runtime_error("recorded request: '" + name + "' has " + std::to_string(values.size()) + " numbers, not " +
-                             std::to_string(count));
+    throw std::runtime_error("recorded request: '" + name + "' has " + std::to_string(values.size()) +
+                             " numbers, not " + std::to_string(count));
   return values;
 }
 }  // namespace detail
@@ -78,7 +78,8 @@ template <class Model>
 bool read_recorded_request(std::istream& in, RecordedRequest<Model>* r) {
   constexpr int NX = Model::kStates, NU = Model::kInputs;
   std::string line;
-  while (std::getline(in, line) && (line.empty() || line[0] == '#')) {}
+  while (std::getline(in, line) && (line.empty() || line[0] == '#')) {
+  }
   if (!in) return false;
   std::istringstream head(line);
   std::string word;
@@ -96,9 +97,11 @@ bool read_recorded_request(std::istream& in, RecordedRequest<Model>* r) {
   r->warm_start.states.assign(static_cast<std::size_t>(r->horizon) + 1, Model::State::Zero());
   r->warm_start.inputs.assign(static_cast<std::size_t>(r->horizon), Model::Input::Zero());
   for (int k = 0; k <= r->horizon; ++k)
-    for (int i = 0; i < NX; ++i) r->warm_start.states[static_cast<std::size_t>(k)](i) = states[static_cast<std::size_t>(k * NX + i)];
+    for (int i = 0; i < NX; ++i)
+      r->warm_start.states[static_cast<std::size_t>(k)](i) = states[static_cast<std::size_t>(k * NX + i)];
   for (int k = 0; k < r->horizon; ++k)
-    for (int i = 0; i < NU; ++i) r->warm_start.inputs[static_cast<std::size_t>(k)](i) = inputs[static_cast<std::size_t>(k * NU + i)];
+    for (int i = 0; i < NU; ++i)
+      r->warm_start.inputs[static_cast<std::size_t>(k)](i) = inputs[static_cast<std::size_t>(k * NU + i)];
   return true;
 }
 

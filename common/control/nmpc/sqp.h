@@ -63,16 +63,16 @@ struct SqpIteration {
   double kkt_residual = 0.0;        // at the iterate, before the step
   double dynamics_violation = 0.0;  // ℓ1, at the iterate
   double constraint_violation = 0.0;
-  double merit = 0.0;               // φ at the iterate, with this iteration's ν
-  double slope = 0.0;               // Dφ along the QP step
-  double penalty = 0.0;             // ν
-  double step = 0.0;                // α taken (0: none, the last iteration)
+  double merit = 0.0;    // φ at the iterate, with this iteration's ν
+  double slope = 0.0;    // Dφ along the QP step
+  double penalty = 0.0;  // ν
+  double step = 0.0;     // α taken (0: none, the last iteration)
   int qp_iterations = 0;
-  int active_soft_rows = 0;         // soft rows with a positive slack in the QP's solution
-  int active_bounds = 0;            // input bounds the QP's solution holds at the bound
-  const char* hessian = "";         // the QP's Hessian: exact, projected or gauss-newton
-  double damping = 0.0;             // μ on the exact Hessian
-  bool corrected = false;           // the step taken is the second-order correction's
+  int active_soft_rows = 0;  // soft rows with a positive slack in the QP's solution
+  int active_bounds = 0;     // input bounds the QP's solution holds at the bound
+  const char* hessian = "";  // the QP's Hessian: exact, projected or gauss-newton
+  double damping = 0.0;      // μ on the exact Hessian
+  bool corrected = false;    // the step taken is the second-order correction's
 };
 
 template <class Model>
@@ -88,7 +88,7 @@ struct SqpResult {
   double dynamics_violation = 0.0;
   double constraint_violation = 0.0;  // max soft-row value (> 0: a slack is in use)
   std::string detail;
-  std::vector<SqpIteration> trace;    // SqpSettings::trace
+  std::vector<SqpIteration> trace;  // SqpSettings::trace
 };
 
 template <class Model>
@@ -178,7 +178,8 @@ class SqpSolver {
         double slope = 0.0;
         for (int i = 0; i < n; ++i) {
           const auto& st = problem_->stages[static_cast<std::size_t>(i)];
-          slope += st.q.dot(solution_.x[static_cast<std::size_t>(i)]) + st.r.dot(solution_.u[static_cast<std::size_t>(i)]);
+          slope +=
+              st.q.dot(solution_.x[static_cast<std::size_t>(i)]) + st.r.dot(solution_.u[static_cast<std::size_t>(i)]);
         }
         slope += problem_->terminal.q.dot(solution_.x.back());
         slope += slack_slope();
@@ -225,9 +226,11 @@ class SqpSolver {
         penalty = nu;
         std::swap(w.states, trial.states);
         std::swap(w.inputs, trial.inputs);
-        if (settings_.exact_hessian) {  // the QP's costates of f(ξ_i, μ_i) − ξ_{i+1}: the multipliers at the new iterate
+        if (settings_
+                .exact_hessian) {  // the QP's costates of f(ξ_i, μ_i) − ξ_{i+1}: the multipliers at the new iterate
           costates_.resize(static_cast<std::size_t>(n));
-          for (int i = 0; i < n; ++i) costates_[static_cast<std::size_t>(i)] = solution_.y[static_cast<std::size_t>(i) + 1];
+          for (int i = 0; i < n; ++i)
+            costates_[static_cast<std::size_t>(i)] = solution_.y[static_cast<std::size_t>(i) + 1];
           have_costates = true;
         }
         stepped = true;
@@ -251,8 +254,8 @@ class SqpSolver {
   static bool usable(qp::Status qs, const qp::Solution<NX, NU>& solution) {
     if (qs == qp::Status::kSolved) return true;
     const auto& res = solution.residuals;
-    return qs == qp::Status::kMaxIterations && res.stationarity < 1e-4 && res.dynamics < 1e-6 && res.inequality < 1e-6 &&
-           res.complementarity < 1e-4;
+    return qs == qp::Status::kMaxIterations && res.stationarity < 1e-4 && res.dynamics < 1e-6 &&
+           res.inequality < 1e-6 && res.complementarity < 1e-4;
   }
 
   // The QP held in problem_, warm started at δ = 0: the iterate is the best guess of the solution
@@ -314,7 +317,8 @@ class SqpSolver {
   }
 
   // An iteration's figures at iterate w, after its QP (SqpSettings::trace); the line search adds its own.
-  SqpIteration traced(const Trajectory<Model>& w, double violation, const geometry::ObstacleMap& map, Hessian hessian) const {
+  SqpIteration traced(const Trajectory<Model>& w, double violation, const geometry::ObstacleMap& map,
+                      Hessian hessian) const {
     SqpIteration it;
     it.hessian = hessian == Hessian::kExact ? "exact" : hessian == Hessian::kProjected ? "projected" : "gauss-newton";
     it.kkt_residual = kkt_residual();
@@ -355,7 +359,8 @@ class SqpSolver {
     double residual = 0.0, scale = 1.0;
     auto account = [&](const auto& gradient, const auto& multiplier_terms) {
       residual = std::max(residual, (gradient + multiplier_terms).template lpNorm<Eigen::Infinity>());
-      scale = std::max({scale, gradient.template lpNorm<Eigen::Infinity>(), multiplier_terms.template lpNorm<Eigen::Infinity>()});
+      scale = std::max(
+          {scale, gradient.template lpNorm<Eigen::Infinity>(), multiplier_terms.template lpNorm<Eigen::Infinity>()});
     };
     for (int i = 0; i < n; ++i) {
       const auto& st = problem_->stages[static_cast<std::size_t>(i)];
@@ -365,7 +370,8 @@ class SqpSolver {
         if (st.E.rows() > 0) terms += st.E.transpose() * solution_.lam_soft[k];
         account(st.q, terms);
       }
-      const Eigen::Matrix<double, NU, 1> terms = st.B.transpose() * y[k + 1] - solution_.lam_lb[k] + solution_.lam_ub[k];
+      const Eigen::Matrix<double, NU, 1> terms =
+          st.B.transpose() * y[k + 1] - solution_.lam_lb[k] + solution_.lam_ub[k];
       account(st.r, terms);
     }
     Eigen::Matrix<double, NX, 1> terms = -y.back();
@@ -395,8 +401,8 @@ class SqpSolver {
   std::vector<qp::Vec<NU>> zero_inputs_;
   std::vector<State> costates_;
   qp::Solution<NX, NU> correction_;  // the second-order correction's QP
-  std::vector<State> offsets_;        // the dynamics rows' offsets while correcting
-  double damping_ = 0.0;              // μ
+  std::vector<State> offsets_;       // the dynamics rows' offsets while correcting
+  double damping_ = 0.0;             // μ
 };
 
 }  // namespace fg::control::nmpc

@@ -70,8 +70,8 @@ class IpmSolver {
   Residual<NX, NU> res_;
   KktVector<NX, NU> rhs_, rhs_data_, rhs_ray_;
   RiccatiSolver<NX, NU> linsys_;
-  Eigen::VectorXd scratch_;  // one stage's rows (warm start)
-  int pairs_ = 1;            // complementarity pairs, tau kappa included
+  Eigen::VectorXd scratch_;    // one stage's rows (warm start)
+  int pairs_ = 1;              // complementarity pairs, tau kappa included
   double denominator_ = -1.0;  // of the tau equation, < 0
 };
 
@@ -94,9 +94,9 @@ IpmSolver<NX, NU>::IpmSolver(const Dimensions& dims, const Settings& settings)
       rhs_data_(dims),
       rhs_ray_(dims),
       linsys_(dims),
-      scratch_(Eigen::VectorXd::Zero(std::max(
-          dims.soft_rows.empty() ? 0 : *std::max_element(dims.soft_rows.begin(), dims.soft_rows.end()),
-          dims.hard_rows.empty() ? 0 : *std::max_element(dims.hard_rows.begin(), dims.hard_rows.end())))) {}
+      scratch_(Eigen::VectorXd::Zero(
+          std::max(dims.soft_rows.empty() ? 0 : *std::max_element(dims.soft_rows.begin(), dims.soft_rows.end()),
+                   dims.hard_rows.empty() ? 0 : *std::max_element(dims.hard_rows.begin(), dims.hard_rows.end())))) {}
 
 template <int NX, int NU>
 void IpmSolver<NX, NU>::resize(const Dimensions& dims) {
@@ -115,8 +115,8 @@ Status IpmSolver<NX, NU>::solve(const Problem<NX, NU>& problem, const std::vecto
 }
 
 template <int NX, int NU>
-Status IpmSolver<NX, NU>::run(const Problem<NX, NU>& p, const std::vector<Vec<NX>>* x,
-                              const std::vector<Vec<NU>>* u, Solution<NX, NU>* out) {
+Status IpmSolver<NX, NU>::run(const Problem<NX, NU>& p, const std::vector<Vec<NX>>* x, const std::vector<Vec<NU>>* u,
+                              Solution<NX, NU>* out) {
   const auto fail = [out](Status status) {
     out->status = status;
     out->iterations = 0;
@@ -315,7 +315,10 @@ void IpmSolver<NX, NU>::warm_start(const Problem<NX, NU>& p, const std::vector<V
   };
   for (int i = 0; i <= n; ++i) {
     auto& vi = v_.stages[static_cast<std::size_t>(i)];
-    vi.x = i == 0 ? Vec<NX>(p.x0) : Vec<NX>(p.stages[static_cast<std::size_t>(i) - 1].A * v_.stages[static_cast<std::size_t>(i) - 1].x + p.stages[static_cast<std::size_t>(i) - 1].B * v_.stages[static_cast<std::size_t>(i) - 1].u + p.stages[static_cast<std::size_t>(i) - 1].d);
+    vi.x = i == 0 ? Vec<NX>(p.x0)
+                  : Vec<NX>(p.stages[static_cast<std::size_t>(i) - 1].A * v_.stages[static_cast<std::size_t>(i) - 1].x +
+                            p.stages[static_cast<std::size_t>(i) - 1].B * v_.stages[static_cast<std::size_t>(i) - 1].u +
+                            p.stages[static_cast<std::size_t>(i) - 1].d);
     (void)x;
     if (i < n) {
       const auto& st = p.stages[static_cast<std::size_t>(i)];
@@ -539,9 +542,9 @@ void IpmSolver<NX, NU>::tau_direction(const Problem<NX, NU>& p) {
     di.t_ub = m.has_ub.cwiseProduct(di.t_ub);
     const Eigen::VectorXd& rs = i < n ? p.stages[k].rs : p.terminal.rs;
     sum += (rs.array() * e.s.array().square()).sum();
-    sum += diag(vi.lam_soft, vi.t_soft, di.t_soft) + diag(vi.lam_hard, vi.t_hard, di.t_hard) +
-           ((m.slack_bound.array() > 0.0).select(vi.lam_slack.array() * di.s.array().square() / vi.s.array(), 0.0))
-               .sum();
+    sum +=
+        diag(vi.lam_soft, vi.t_soft, di.t_soft) + diag(vi.lam_hard, vi.t_hard, di.t_hard) +
+        ((m.slack_bound.array() > 0.0).select(vi.lam_slack.array() * di.s.array().square() / vi.s.array(), 0.0)).sum();
     if (i < n) {
       const auto& st = p.stages[k];
       sum += e.x.dot(st.Q * e.x) + 2.0 * e.u.dot(st.S * e.x) + e.u.dot(st.R * e.u);

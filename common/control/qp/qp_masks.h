@@ -1,7 +1,8 @@
 #pragma once
 // Which (margin, multiplier) pairs exist beyond the rows: finite input bounds, and s >= 0 of the
-// soft rows that need it; and whether the rows of a stage involve u at all. A missing pair stays dormant in the iterate (multiplier 0; margin 1 for
-// a bound) so that every stage keeps fixed-size vectors; the masks keep it out of every equation.
+// soft rows that need it; and whether the rows of a stage involve u at all. A missing pair stays dormant in the iterate
+// (multiplier 0; margin 1 for a bound) so that every stage keeps fixed-size vectors; the masks keep it out of every
+// equation.
 //
 // s >= 0 is dropped for a soft row with sigma = 0 and rs > 0: min 1/2 rs s^2 over s >= row gives
 // s = max(row, 0) without it, and keeping it would make the pair (s, lam_slack) of an inactive
@@ -20,11 +21,11 @@ struct Masks {
   struct StageMasks {
     Vec<NU> has_lb = Vec<NU>::Zero();  // 1 where lb is finite, else 0
     Vec<NU> has_ub = Vec<NU>::Zero();
-    Vec<NU> lb = Vec<NU>::Zero();      // lb where finite, else 0
+    Vec<NU> lb = Vec<NU>::Zero();  // lb where finite, else 0
     Vec<NU> ub = Vec<NU>::Zero();
-    Eigen::VectorXd slack_bound;       // 1 where the soft row keeps s >= 0, else 0
-    bool soft_on_u = false;            // L != 0 (else the u parts of the soft rows are skipped)
-    bool hard_on_u = false;            // H != 0
+    Eigen::VectorXd slack_bound;  // 1 where the soft row keeps s >= 0, else 0
+    bool soft_on_u = false;       // L != 0 (else the u parts of the soft rows are skipped)
+    bool hard_on_u = false;       // H != 0
   };
   std::vector<StageMasks> stages;  // 0..N (stage N has no bounds)
   int pairs = 0;                   // number of pairs above that exist

@@ -125,8 +125,7 @@ TerminalStage<NX>::TerminalStage(int soft_rows, int hard_rows)
 
 template <int NX, int NU>
 Problem<NX, NU>::Problem(const Dimensions& dims)
-    : terminal(dims.soft_rows.empty() ? 0 : dims.soft_rows.back(),
-               dims.hard_rows.empty() ? 0 : dims.hard_rows.back()) {
+    : terminal(dims.soft_rows.empty() ? 0 : dims.soft_rows.back(), dims.hard_rows.empty() ? 0 : dims.hard_rows.back()) {
   stages.reserve(static_cast<std::size_t>(std::max(dims.horizon(), 0)));
   for (int i = 0; i < dims.horizon(); ++i) {
     stages.emplace_back(dims.soft_rows[static_cast<std::size_t>(i)], dims.hard_rows[static_cast<std::size_t>(i)]);

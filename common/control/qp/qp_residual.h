@@ -60,15 +60,15 @@ struct KktVector {
 // Norms and inner products gathered while evaluating the residual (infinity norms).
 struct ResidualSummary {
   double dual = 0.0, eq = 0.0, ineq = 0.0;  // residual norms
-  double comp = 0.0;                         // sum of t lam, tau kappa included
-  double natural = 0.0;  // max min(t, lam) over the pairs that exist (natural residual)
-  double Pz = 0.0;       // ||P z||
-  double FtyCtl = 0.0;   // ||F'y + C'lam|| (the Farkas certificate residual)
-  double Fz = 0.0;       // ||F z||
-  double Fz_terms = 0.0; // max(||A x||, ||B u||, ||x||): scale of the equality rows
-  double Cz = 0.0;       // ||C z||
-  double Cz_plus = 0.0;  // ||max(C z, 0)||
-  double t = 0.0;        // ||t||
+  double comp = 0.0;                        // sum of t lam, tau kappa included
+  double natural = 0.0;                     // max min(t, lam) over the pairs that exist (natural residual)
+  double Pz = 0.0;                          // ||P z||
+  double FtyCtl = 0.0;                      // ||F'y + C'lam|| (the Farkas certificate residual)
+  double Fz = 0.0;                          // ||F z||
+  double Fz_terms = 0.0;                    // max(||A x||, ||B u||, ||x||): scale of the equality rows
+  double Cz = 0.0;                          // ||C z||
+  double Cz_plus = 0.0;                     // ||max(C z, 0)||
+  double t = 0.0;                           // ||t||
   double zPz = 0.0, qz = 0.0, fy = 0.0, blam = 0.0;
 };
 
@@ -281,7 +281,8 @@ class Residual {
 
   // Soft rows: E x + L u - s + c tau + t_soft; comp t_soft .* lam_soft and s .* lam_slack.
   void soft_rows(const RowBlock<NX>& E, const RowBlock<NU>* L, const Eigen::VectorXd& c,
-                 const Eigen::VectorXd& slack_bound, const StageVariable<NX, NU>& vi, double tau, StageKkt<NX, NU>& ri) {
+                 const Eigen::VectorXd& slack_bound, const StageVariable<NX, NU>& vi, double tau,
+                 StageKkt<NX, NU>& ri) {
     if (c.size() == 0) return;
     auto& row = ri.ineq_soft;
     row.noalias() = E * vi.x;
@@ -301,8 +302,8 @@ class Residual {
     note_natural(vi.s, vi.lam_slack, slack_bound);
   }
   // Hard rows: G x + H u + h tau + t_hard; comp t_hard .* lam_hard.
-  void hard_rows(const RowBlock<NX>& G, const RowBlock<NU>* H, const Eigen::VectorXd& h, const StageVariable<NX, NU>& vi,
-                 double tau, StageKkt<NX, NU>& ri) {
+  void hard_rows(const RowBlock<NX>& G, const RowBlock<NU>* H, const Eigen::VectorXd& h,
+                 const StageVariable<NX, NU>& vi, double tau, StageKkt<NX, NU>& ri) {
     if (h.size() == 0) return;
     auto& row = ri.ineq_hard;
     row.noalias() = G * vi.x;

@@ -56,15 +56,15 @@ struct Residuals {
 // all inequality multipliers >= 0 (zero for infinite bounds).
 template <int NX, int NU>
 struct Solution {
-  std::vector<Vec<NX>> x;                 // 0..N
-  std::vector<Vec<NU>> u;                 // 0..N-1
-  std::vector<Vec<NX>> y;                 // costates 0..N (y_0: initial condition)
-  std::vector<Eigen::VectorXd> s;         // slacks of the soft rows, 0..N
-  std::vector<Eigen::VectorXd> lam_soft;  // soft rows, 0..N
-  std::vector<Eigen::VectorXd> lam_slack; // s >= 0, 0..N
-  std::vector<Eigen::VectorXd> lam_hard;  // hard rows, 0..N
-  std::vector<Vec<NU>> lam_lb;            // 0..N-1
-  std::vector<Vec<NU>> lam_ub;            // 0..N-1
+  std::vector<Vec<NX>> x;                  // 0..N
+  std::vector<Vec<NU>> u;                  // 0..N-1
+  std::vector<Vec<NX>> y;                  // costates 0..N (y_0: initial condition)
+  std::vector<Eigen::VectorXd> s;          // slacks of the soft rows, 0..N
+  std::vector<Eigen::VectorXd> lam_soft;   // soft rows, 0..N
+  std::vector<Eigen::VectorXd> lam_slack;  // s >= 0, 0..N
+  std::vector<Eigen::VectorXd> lam_hard;   // hard rows, 0..N
+  std::vector<Vec<NU>> lam_lb;             // 0..N-1
+  std::vector<Vec<NU>> lam_ub;             // 0..N-1
 
   Status status = Status::kInvalidInput;
   int iterations = 0;

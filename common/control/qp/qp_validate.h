@@ -33,9 +33,10 @@ Status validate(const Problem<NX, NU>& p, const Dimensions& dims) {
   bool all_finite = finite(p.x0, p.terminal.Q, p.terminal.q, p.terminal.E, p.terminal.c, p.terminal.rs,
                            p.terminal.sigma, p.terminal.G, p.terminal.h);
   for (const auto& st : p.stages) {
-    all_finite = all_finite && finite(st.Q, st.S, st.R, st.q, st.r, st.A, st.B, st.d, st.E, st.L, st.c, st.rs, st.sigma,
-                                      st.G, st.H, st.h) &&
-                 !st.lb.hasNaN() && !st.ub.hasNaN();
+    all_finite =
+        all_finite &&
+        finite(st.Q, st.S, st.R, st.q, st.r, st.A, st.B, st.d, st.E, st.L, st.c, st.rs, st.sigma, st.G, st.H, st.h) &&
+        !st.lb.hasNaN() && !st.ub.hasNaN();
   }
   if (!all_finite) return Status::kNumericalFailure;
   const auto nonnegative = [](const Eigen::VectorXd& v) { return v.size() == 0 || v.minCoeff() >= 0.0; };

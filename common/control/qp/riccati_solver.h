@@ -36,8 +36,7 @@ class RiccatiSolver {
 
   // Factorise the Newton matrix at iterate v. Returns false if R + B'PB is not positive definite
   // even after the regularisation (relative size `regularization`, used only when needed).
-  bool factor(const Problem<NX, NU>& p, const Masks<NX, NU>& masks, const Variable<NX, NU>& v,
-              double regularization) {
+  bool factor(const Problem<NX, NU>& p, const Masks<NX, NU>& masks, const Variable<NX, NU>& v, double regularization) {
     const int n = p.horizon();
     {
       // Terminal stage: P_N = Q_N + E'D~E + G'D_h G.
@@ -159,8 +158,7 @@ class RiccatiSolver {
       dn.y.noalias() = w.P * dx;
       dn.y += w.p;
       recover_rows(tn.E, nullptr, tn.G, nullptr, masks.stages[static_cast<std::size_t>(n)].slack_bound,
-                   v.stages[static_cast<std::size_t>(n)],
-                   a.stages[static_cast<std::size_t>(n)], w, &dn);
+                   v.stages[static_cast<std::size_t>(n)], a.stages[static_cast<std::size_t>(n)], w, &dn);
     }
   }
 
@@ -245,8 +243,8 @@ class RiccatiSolver {
 
   // Step 2, recovery of the eliminated quantities from (dx, du) of the stage.
   static void recover_rows(const RowBlock<NX>& E, const RowBlock<NU>* L, const RowBlock<NX>& G, const RowBlock<NU>* H,
-                           const Eigen::VectorXd& slack_bound, const StageVariable<NX, NU>& vi, const StageKkt<NX, NU>& ai, StageWork& w,
-                           StageVariable<NX, NU>* di) {
+                           const Eigen::VectorXd& slack_bound, const StageVariable<NX, NU>& vi,
+                           const StageKkt<NX, NU>& ai, StageWork& w, StageVariable<NX, NU>* di) {
     if (w.D_soft.size() > 0) {
       w.w_soft.noalias() = E * di->x;
       if (L != nullptr) w.w_soft.noalias() += (*L) * di->u;

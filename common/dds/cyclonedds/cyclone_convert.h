@@ -18,14 +18,16 @@ struct WireScratch {
   std::vector<std::vector<fg_msg_Vertex>> vertices;
 };
 
-template <class T> struct Wire;
+template <class T>
+struct Wire;
 
-#define FG_CYCLONE_WIRE(T)                                                    \
-  template <> struct Wire<T> {                                                \
-    using C = fg_msg_##T;                                                     \
+#define FG_CYCLONE_WIRE(T)                                                           \
+  template <>                                                                        \
+  struct Wire<T> {                                                                   \
+    using C = fg_msg_##T;                                                            \
     static const dds_topic_descriptor_t* descriptor() { return &fg_msg_##T##_desc; } \
-    static void to_wire(const T& in, C* out, WireScratch* scratch);           \
-    static bool from_wire(const C& in, T* out, std::string* why);             \
+    static void to_wire(const T& in, C* out, WireScratch* scratch);                  \
+    static bool from_wire(const C& in, T* out, std::string* why);                    \
   };
 FG_CYCLONE_WIRE(PlantState)
 FG_CYCLONE_WIRE(ControlCommand)

@@ -14,8 +14,8 @@ std::string prefix_hex(const dds_guid_t& guid) { return guid_hex(guid).substr(0,
 dds_entity_t builtin_reader(dds_entity_t participant, dds_entity_t topic, const char* what) {
   const dds_entity_t reader = dds_create_reader(participant, topic, nullptr, nullptr);
   if (reader < 0) {
-    throw DdsError(std::string("Cyclone DDS: creating the built-in ") + what + " reader failed: " +
-                   dds_strretcode(reader));
+    throw DdsError(std::string("Cyclone DDS: creating the built-in ") + what +
+                   " reader failed: " + dds_strretcode(reader));
   }
   return reader;
 }
@@ -29,7 +29,8 @@ void read_alive(dds_entity_t reader, Visit visit) {
                                        DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
   if (n < 0) throw DdsError(std::string("Cyclone DDS: reading a built-in topic failed: ") + dds_strretcode(n));
   for (dds_return_t i = 0; i < n; ++i) {
-    if (infos[static_cast<std::size_t>(i)].valid_data) visit(*static_cast<const Sample*>(loans[static_cast<std::size_t>(i)]));
+    if (infos[static_cast<std::size_t>(i)].valid_data)
+      visit(*static_cast<const Sample*>(loans[static_cast<std::size_t>(i)]));
   }
   if (n > 0) dds_return_loan(reader, loans.data(), n);
 }

@@ -43,11 +43,11 @@ dds_duration_t duration_of(const std::optional<std::chrono::nanoseconds>& value)
 class Qos {
  public:
   explicit Qos(const QosPolicy& policy) : qos_(dds_create_qos()) {
-    dds_qset_reliability(qos_, policy.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE
-                                                                              : DDS_RELIABILITY_BEST_EFFORT,
-                         static_cast<dds_duration_t>(policy.max_blocking_time.count()));
+    dds_qset_reliability(
+        qos_, policy.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+        static_cast<dds_duration_t>(policy.max_blocking_time.count()));
     dds_qset_durability(qos_, policy.durability == Durability::kTransientLocal ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                                                                 : DDS_DURABILITY_VOLATILE);
+                                                                               : DDS_DURABILITY_VOLATILE);
     dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, policy.history_depth);
     dds_qset_deadline(qos_, duration_of(policy.deadline));
     dds_qset_liveliness(qos_, liveliness_kind(policy.liveliness), duration_of(policy.liveliness_lease));
@@ -65,9 +65,12 @@ class Qos {
  private:
   static dds_liveliness_kind_t liveliness_kind(LivelinessKind kind) {
     switch (kind) {
-      case LivelinessKind::kAutomatic: return DDS_LIVELINESS_AUTOMATIC;
-      case LivelinessKind::kManualByParticipant: return DDS_LIVELINESS_MANUAL_BY_PARTICIPANT;
-      case LivelinessKind::kManualByTopic: return DDS_LIVELINESS_MANUAL_BY_TOPIC;
+      case LivelinessKind::kAutomatic:
+        return DDS_LIVELINESS_AUTOMATIC;
+      case LivelinessKind::kManualByParticipant:
+        return DDS_LIVELINESS_MANUAL_BY_PARTICIPANT;
+      case LivelinessKind::kManualByTopic:
+        return DDS_LIVELINESS_MANUAL_BY_TOPIC;
     }
     return DDS_LIVELINESS_AUTOMATIC;
   }
@@ -92,8 +95,8 @@ class CycloneWriter final : public detail::WriterBackend {
                 std::uint64_t run_id)
       : topic_name_(topic_name), run_id_(run_id) {
     const Qos qos(policy);
-    writer_ = checked_entity(dds_create_writer(participant, topic, qos.get(), nullptr),
-                             "creating a writer on " + topic_name);
+    writer_ =
+        checked_entity(dds_create_writer(participant, topic, qos.get(), nullptr), "creating a writer on " + topic_name);
   }
   ~CycloneWriter() override { dds_delete(writer_); }
   CycloneWriter(const CycloneWriter&) = delete;
@@ -168,8 +171,12 @@ class CycloneReader final : public detail::ReaderBackend {
  public:
   CycloneReader(dds_entity_t participant, dds_entity_t topic, const std::string& topic_name, const QosPolicy& policy,
                 const ReaderOptions& options, std::uint64_t run_id)
-      : topic_name_(topic_name), options_(options), run_id_(run_id), listener_state_(std::make_unique<ListenerState>(options.on_data_available)),
-        drops_before_(deserialisation_drops(topic_name).count), drops_seen_(drops_before_) {
+      : topic_name_(topic_name),
+        options_(options),
+        run_id_(run_id),
+        listener_state_(std::make_unique<ListenerState>(options.on_data_available)),
+        drops_before_(deserialisation_drops(topic_name).count),
+        drops_seen_(drops_before_) {
     const Qos qos(policy);
     dds_listener_t* listener = dds_create_listener(listener_state_.get());
     dds_lset_liveliness_changed(listener, &on_liveliness_changed);
@@ -206,9 +213,9 @@ class CycloneReader final : public detail::ReaderBackend {
       ++received_;
       if (info != nullptr) {
         info->source_timestamp_ns = source_time;
-        info->reception_timestamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                           std::chrono::system_clock::now().time_since_epoch())
-                                           .count();
+        info->reception_timestamp_ns =
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
         info->writer = writer_guid(publication);
       }
       return true;
@@ -246,7 +253,8 @@ class CycloneReader final : public detail::ReaderBackend {
       drops_seen_ = drops.count;
       last_rejection_ = out.last_rejection = std::string(TypeTraits<T>::type_name) + " on " + topic_name_ +
                                              ": dropped by Cyclone DDS while deserialising (an enum out of range or a"
-                                             " sequence or string over its bound; Cyclone says: " + drops.last_reason + ")";
+                                             " sequence or string over its bound; Cyclone says: " +
+                                             drops.last_reason + ")";
     }
     return out;
   }
@@ -300,25 +308,36 @@ class CycloneReader final : public detail::ReaderBackend {
   std::uint64_t rejected_ = 0;
   std::uint64_t other_run_ = 0;
   mutable std::string last_rejection_;
-  std::uint64_t drops_before_ = 0;        // Cyclone's deserialisation drops on this topic before this reader
-  mutable std::uint64_t drops_seen_;      // ... when status() last looked
+  std::uint64_t drops_before_ = 0;    // Cyclone's deserialisation drops on this topic before this reader
+  mutable std::uint64_t drops_seen_;  // ... when status() last looked
   std::map<dds_instance_handle_t, std::string> writer_guids_;
 };
 
-template <class T> struct Tag { using type = T; };
+template <class T>
+struct Tag {
+  using type = T;
+};
 
 // Calls make(Tag<T>{}) with the struct T of the type id.
 template <class Make>
 auto dispatch(TypeId type, Make make) -> decltype(make(Tag<PlantState>{})) {
   switch (type) {
-    case TypeId::kPlantState: return make(Tag<PlantState>{});
-    case TypeId::kControlCommand: return make(Tag<ControlCommand>{});
-    case TypeId::kTargetReference: return make(Tag<TargetReference>{});
-    case TypeId::kObstacleMap: return make(Tag<ObstacleMap>{});
-    case TypeId::kNmpcRequest: return make(Tag<NmpcRequest>{});
-    case TypeId::kNmpcSolution: return make(Tag<NmpcSolution>{});
-    case TypeId::kGovernorStatus: return make(Tag<GovernorStatus>{});
-    case TypeId::kSafetyStatus: return make(Tag<SafetyStatus>{});
+    case TypeId::kPlantState:
+      return make(Tag<PlantState>{});
+    case TypeId::kControlCommand:
+      return make(Tag<ControlCommand>{});
+    case TypeId::kTargetReference:
+      return make(Tag<TargetReference>{});
+    case TypeId::kObstacleMap:
+      return make(Tag<ObstacleMap>{});
+    case TypeId::kNmpcRequest:
+      return make(Tag<NmpcRequest>{});
+    case TypeId::kNmpcSolution:
+      return make(Tag<NmpcSolution>{});
+    case TypeId::kGovernorStatus:
+      return make(Tag<GovernorStatus>{});
+    case TypeId::kSafetyStatus:
+      return make(Tag<SafetyStatus>{});
   }
   throw DdsError("Cyclone DDS: unknown topic type id " + std::to_string(static_cast<int>(type)));
 }
@@ -408,8 +427,8 @@ class CycloneParticipant final : public Participant {
     const QosPolicy policy = resolve_qos(profile, options);
     return dispatch(type, [&](auto tag) -> std::unique_ptr<detail::ReaderBackend> {
       using T = typename decltype(tag)::type;
-      return std::make_unique<CycloneReader<T>>(participant_, topic_of<T>(topic, policy), topic, policy,
-                                                reader_options, run_id_);
+      return std::make_unique<CycloneReader<T>>(participant_, topic_of<T>(topic, policy), topic, policy, reader_options,
+                                                run_id_);
     });
   }
 
@@ -427,9 +446,9 @@ class CycloneParticipant final : public Participant {
       return known->second.entity;
     }
     const Qos qos(policy);
-    const dds_entity_t entity = checked_entity(
-        dds_create_topic(participant_, Wire<T>::descriptor(), name.c_str(), qos.get(), nullptr),
-        "creating topic " + name + " of type " + TypeTraits<T>::type_name);
+    const dds_entity_t entity =
+        checked_entity(dds_create_topic(participant_, Wire<T>::descriptor(), name.c_str(), qos.get(), nullptr),
+                       "creating topic " + name + " of type " + TypeTraits<T>::type_name);
     topics_[name] = TopicEntry{TypeTraits<T>::id, entity};
     return entity;
   }

@@ -75,7 +75,8 @@ std::vector<DiscoveredEndpoint> DiscoveryListener::endpoints() const {
     const auto participant = participants_.find(endpoint.participant_guid_prefix);
     if (participant != participants_.end()) {
       endpoint.participant_name = participant->second.name;
-      endpoint.vendor = participant->second.vendor;  // its SPDP vendor id: the GUID prefix's is a hash under DDS Security
+      endpoint.vendor =
+          participant->second.vendor;  // its SPDP vendor id: the GUID prefix's is a hash under DDS Security
     }
     out.push_back(std::move(endpoint));
   }

@@ -2,9 +2,9 @@
 
 #include "common/dds/fastdds/participant_qos.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 namespace fg::dds::fastdds {
 namespace {
@@ -66,8 +66,7 @@ fdds::Topic* ParticipantCore::topic(const std::string& name, fdds::TypeSupport t
   const std::string type_name = type.get_type_name();
   if (const auto found = topics_.find(name); found != topics_.end()) {
     if (found->second->get_type_name() != type_name) {
-      throw DdsError("topic '" + name + "' already has type " + found->second->get_type_name() + ", not " +
-                     type_name);
+      throw DdsError("topic '" + name + "' already has type " + found->second->get_type_name() + ", not " + type_name);
     }
     return found->second;
   }

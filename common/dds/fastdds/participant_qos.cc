@@ -1,9 +1,9 @@
 #include "common/dds/fastdds/participant_qos.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <tinyxml2.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <arpa/inet.h>
 #include <netdb.h>
@@ -81,7 +81,8 @@ std::optional<std::string> default_participant_profile(const tinyxml2::XMLDocume
 
 // Every element named `name` below `element`, depth first.
 void find_all(tinyxml2::XMLElement* element, const char* name, std::vector<tinyxml2::XMLElement*>& found) {
-  for (tinyxml2::XMLElement* child = element->FirstChildElement(); child != nullptr; child = child->NextSiblingElement()) {
+  for (tinyxml2::XMLElement* child = element->FirstChildElement(); child != nullptr;
+       child = child->NextSiblingElement()) {
     if (std::string(child->Name()) == name) found.push_back(child);
     find_all(child, name, found);
   }
@@ -99,7 +100,8 @@ void resolve_initial_peers(tinyxml2::XMLDocument& document, const std::string& f
   for (tinyxml2::XMLElement* list : lists) {
     int kept = 0, left_out = 0;
     std::vector<tinyxml2::XMLElement*> locators;
-    for (tinyxml2::XMLElement* l = list->FirstChildElement("locator"); l != nullptr; l = l->NextSiblingElement("locator"))
+    for (tinyxml2::XMLElement* l = list->FirstChildElement("locator"); l != nullptr;
+         l = l->NextSiblingElement("locator"))
       locators.push_back(l);
     for (tinyxml2::XMLElement* locator : locators) {
       tinyxml2::XMLElement* udp = locator->FirstChildElement("udpv4");
@@ -123,8 +125,10 @@ void resolve_initial_peers(tinyxml2::XMLDocument& document, const std::string& f
         continue;
       }
       if (found != nullptr) freeaddrinfo(found);
-      std::fprintf(stderr, "fastdds: initial peer '%s' of '%s' does not resolve (not up yet, or gone): left out; it finds "
-                   "this participant when it starts\n", text, file.c_str());
+      std::fprintf(stderr,
+                   "fastdds: initial peer '%s' of '%s' does not resolve (not up yet, or gone): left out; it finds "
+                   "this participant when it starts\n",
+                   text, file.c_str());
       list->DeleteChild(locator);
       ++left_out;
     }
@@ -147,14 +151,14 @@ fdds::DomainParticipantQos file_qos(const std::string& file) {
   }
   const std::optional<std::string> profile = default_participant_profile(document);
   if (!profile) {
-    throw DdsError("Fast DDS profiles file '" + file +
-                   "' has no participant profile with is_default_profile=\"true\"");
+    throw DdsError("Fast DDS profiles file '" + file + "' has no participant profile with is_default_profile=\"true\"");
   }
   resolve_initial_peers(document, file);
   tinyxml2::XMLPrinter text;
   document.Print(&text);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  if (factory->load_XML_profiles_string(text.CStr(), static_cast<std::size_t>(text.CStrSize() - 1)) != ReturnCode::RETCODE_OK) {
+  if (factory->load_XML_profiles_string(text.CStr(), static_cast<std::size_t>(text.CStrSize() - 1)) !=
+      ReturnCode::RETCODE_OK) {
     throw DdsError("Fast DDS refused the profiles file '" + file + "'");
   }
   fdds::DomainParticipantQos qos;

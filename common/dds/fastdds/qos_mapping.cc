@@ -33,9 +33,12 @@ fdds::DurabilityQosPolicyKind durability_kind(Durability durability) {
 
 fdds::LivelinessQosPolicyKind liveliness_kind(LivelinessKind kind) {
   switch (kind) {
-    case LivelinessKind::kAutomatic: return fdds::AUTOMATIC_LIVELINESS_QOS;
-    case LivelinessKind::kManualByParticipant: return fdds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS;
-    case LivelinessKind::kManualByTopic: return fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    case LivelinessKind::kAutomatic:
+      return fdds::AUTOMATIC_LIVELINESS_QOS;
+    case LivelinessKind::kManualByParticipant:
+      return fdds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS;
+    case LivelinessKind::kManualByTopic:
+      return fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   }
   return fdds::AUTOMATIC_LIVELINESS_QOS;
 }

@@ -10,11 +10,13 @@
 
 namespace fg::dds::fastdds {
 
-template <class T> struct FastDdsBinding;
-#define FG_FASTDDS_BINDING(T)                       \
-  template <> struct FastDdsBinding<T> {            \
-    using Sample = fg::msg::T;                      \
-    using PubSubType = fg::msg::T##PubSubType;      \
+template <class T>
+struct FastDdsBinding;
+#define FG_FASTDDS_BINDING(T)                  \
+  template <>                                  \
+  struct FastDdsBinding<T> {                   \
+    using Sample = fg::msg::T;                 \
+    using PubSubType = fg::msg::T##PubSubType; \
   };
 FG_FASTDDS_BINDING(PlantState)
 FG_FASTDDS_BINDING(ControlCommand)
@@ -26,20 +28,31 @@ FG_FASTDDS_BINDING(GovernorStatus)
 FG_FASTDDS_BINDING(SafetyStatus)
 #undef FG_FASTDDS_BINDING
 
-template <class T> struct TypeTag { using type = T; };
+template <class T>
+struct TypeTag {
+  using type = T;
+};
 
 // Calls visitor(TypeTag<T>{}) with the struct T of `type`.
 template <class Visitor>
 decltype(auto) visit_type(TypeId type, Visitor&& visitor) {
   switch (type) {
-    case TypeId::kPlantState: return visitor(TypeTag<PlantState>{});
-    case TypeId::kControlCommand: return visitor(TypeTag<ControlCommand>{});
-    case TypeId::kTargetReference: return visitor(TypeTag<TargetReference>{});
-    case TypeId::kObstacleMap: return visitor(TypeTag<ObstacleMap>{});
-    case TypeId::kNmpcRequest: return visitor(TypeTag<NmpcRequest>{});
-    case TypeId::kNmpcSolution: return visitor(TypeTag<NmpcSolution>{});
-    case TypeId::kGovernorStatus: return visitor(TypeTag<GovernorStatus>{});
-    case TypeId::kSafetyStatus: return visitor(TypeTag<SafetyStatus>{});
+    case TypeId::kPlantState:
+      return visitor(TypeTag<PlantState>{});
+    case TypeId::kControlCommand:
+      return visitor(TypeTag<ControlCommand>{});
+    case TypeId::kTargetReference:
+      return visitor(TypeTag<TargetReference>{});
+    case TypeId::kObstacleMap:
+      return visitor(TypeTag<ObstacleMap>{});
+    case TypeId::kNmpcRequest:
+      return visitor(TypeTag<NmpcRequest>{});
+    case TypeId::kNmpcSolution:
+      return visitor(TypeTag<NmpcSolution>{});
+    case TypeId::kGovernorStatus:
+      return visitor(TypeTag<GovernorStatus>{});
+    case TypeId::kSafetyStatus:
+      return visitor(TypeTag<SafetyStatus>{});
   }
   throw DdsError("unknown message TypeId " + std::to_string(static_cast<int>(type)));
 }

@@ -40,7 +40,8 @@ void expect_two_participants_exchange_a_sample(const ParticipantConfig& config) 
   auto writer = first->writer<TargetReference>(topics::kTarget, QosProfile::kLatched);
   writer->write(sample<TargetReference>());
   TargetReference got;
-  ASSERT_TRUE(reader->take_within(got, kSampleTimeout)) << "the participants of " << config.config_file << " did not meet";
+  ASSERT_TRUE(reader->take_within(got, kSampleTimeout))
+      << "the participants of " << config.config_file << " did not meet";
   EXPECT_EQ(describe(got), describe(sample<TargetReference>()));
 }
 
@@ -137,7 +138,8 @@ TEST_P(DdsConfig, RefusedFileIsNamedWithTheComplaint) {
   } catch (const DdsError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(config.config_file), std::string::npos) << what;
-    EXPECT_EQ(dynamic_cast<const ConfigFileError*>(&e), nullptr) << "the vendor, not check_config_file, refuses: " << what;
+    EXPECT_EQ(dynamic_cast<const ConfigFileError*>(&e), nullptr)
+        << "the vendor, not check_config_file, refuses: " << what;
     if (vendor == Vendor::kCycloneDds) {
       EXPECT_NE(what.find("NoSuchSetting"), std::string::npos) << what;
     }

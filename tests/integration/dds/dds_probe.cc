@@ -24,7 +24,8 @@
 //     topic, the most readers its writer ever matched ("matched: command N map N target N").
 //   --topics forged-maps: once it has read a map of the run's perception (latched), every
 //     --period-ms an empty map with its run id, in turn of the next version and of version 2^64-1.
-//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states|forged-commands|forged-all|forged-maps] [--period-ms 20]
+//   dds_probe --vendor cyclonedds|fastdds --domain N [--topics
+//   command|all|map-reader|forged-states|forged-commands|forged-all|forged-maps] [--period-ms 20]
 //             [--deadline-ms 100] [--lease-ms 500] [--seconds 30]
 #include "common/dds/keystore.h"
 #include "common/dds/participant.h"
@@ -50,7 +51,8 @@ void on_sigterm(int) { g_stopped = 1; }
 // A writer of `topic`, or none when the participant may not write it (DDS Security): said on stderr.
 template <class T>
 std::unique_ptr<fg::dds::Writer<T>> writer_if_allowed(fg::dds::Participant& participant, const char* topic,
-                                                      fg::dds::QosProfile profile, const fg::dds::QosOptions& options = {}) {
+                                                      fg::dds::QosProfile profile,
+                                                      const fg::dds::QosOptions& options = {}) {
   try {
     return participant.writer<T>(topic, profile, options);
   } catch (const fg::dds::DdsError& e) {
@@ -77,7 +79,8 @@ void write_counting(fg::dds::Writer<T>* writer, const T& message, int* most_matc
 
 int usage(const char* problem) {
   std::fprintf(stderr,
-               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics command|all|map-reader|forged-states|forged-commands] "
+               "dds_probe: %s\nusage: dds_probe --vendor cyclonedds|fastdds --domain N [--topics "
+               "command|all|map-reader|forged-states|forged-commands] "
                "[--period-ms 20] [--deadline-ms 100] [--lease-ms 500] [--seconds 30]\n",
                problem);
   return 2;
@@ -126,19 +129,21 @@ class EveryTopicWriter {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::map<std::string, std::string> args{{"--vendor", ""},      {"--domain", ""},   {"--topics", "command"}, {"--period-ms", "20"},
-                                          {"--deadline-ms", "100"}, {"--lease-ms", "500"}, {"--seconds", "30"},
-                                          {"--vehicle", "uav0"}, {"--keystore", ""}, {"--identity", ""},
-                                          {"--command-vehicle", "probe"}};
+  std::map<std::string, std::string> args{
+      {"--vendor", ""},         {"--domain", ""},      {"--topics", "command"},       {"--period-ms", "20"},
+      {"--deadline-ms", "100"}, {"--lease-ms", "500"}, {"--seconds", "30"},           {"--vehicle", "uav0"},
+      {"--keystore", ""},       {"--identity", ""},    {"--command-vehicle", "probe"}};
   for (int i = 1; i < argc; i += 2) {
     if (args.count(argv[i]) == 0 || i + 1 >= argc) return usage((std::string("bad argument ") + argv[i]).c_str());
     args[argv[i]] = argv[i + 1];
   }
   if (args["--domain"].empty()) return usage("--domain is required");
   if (args["--topics"] != "command" && args["--topics"] != "all" && args["--topics"] != "map-reader" &&
-      args["--topics"] != "forged-states" && args["--topics"] != "forged-commands" && args["--topics"] != "forged-all" && args["--topics"] != "forged-maps" &&
-      args["--topics"] != "command-reader")
-    return usage("--topics must be command, all, map-reader, forged-states, forged-commands, forged-all, forged-maps or command-reader");
+      args["--topics"] != "forged-states" && args["--topics"] != "forged-commands" &&
+      args["--topics"] != "forged-all" && args["--topics"] != "forged-maps" && args["--topics"] != "command-reader")
+    return usage(
+        "--topics must be command, all, map-reader, forged-states, forged-commands, forged-all, forged-maps or "
+        "command-reader");
   try {
     fg::dds::ParticipantConfig config;
     config.vendor = fg::dds::resolve_vendor(args["--vendor"]);
@@ -167,8 +172,8 @@ int main(int argc, char** argv) {
     }
     if (args["--topics"] == "forged-states") {
       auto writer = participant->writer<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
-      std::printf("dds_probe: forging %s for %s on domain %d with %s\n", fg::dds::topics::kPlantState, args["--vehicle"].c_str(),
-                  config.domain_id, fg::dds::vendor_name(config.vendor));
+      std::printf("dds_probe: forging %s for %s on domain %d with %s\n", fg::dds::topics::kPlantState,
+                  args["--vehicle"].c_str(), config.domain_id, fg::dds::vendor_name(config.vendor));
       std::fflush(stdout);
       auto states = participant->reader<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
       fg::dds::PlantState state;
@@ -189,8 +194,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args["--topics"] == "command-reader") {
-      auto reader = participant->reader<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand,
-                                                                 {}, fg::dds::ReaderOptions(args["--vehicle"]));
+      auto reader =
+          participant->reader<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand,
+                                                       {}, fg::dds::ReaderOptions(args["--vehicle"]));
       std::printf("dds_probe: reading %s on domain %d with %s\n", fg::dds::topics::kControlCommand, config.domain_id,
                   fg::dds::vendor_name(config.vendor));
       std::fflush(stdout);
@@ -202,7 +208,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (args["--topics"] == "forged-commands") {
-      auto writer = participant->writer<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand);
+      auto writer =
+          participant->writer<fg::dds::ControlCommand>(fg::dds::topics::kControlCommand, fg::dds::QosProfile::kCommand);
       auto states = participant->reader<fg::dds::PlantState>(fg::dds::topics::kPlantState, fg::dds::QosProfile::kState);
       std::printf("dds_probe: forging %s for %s on domain %d with %s\n", fg::dds::topics::kControlCommand,
                   args["--vehicle"].c_str(), config.domain_id, fg::dds::vendor_name(config.vendor));
@@ -251,17 +258,20 @@ int main(int argc, char** argv) {
       namespace t = fg::dds::topics;
       fg::dds::QosOptions target_qos;
       target_qos.history_depth = 16;  // as fgctl run's mission
-      const auto commands = writer_if_allowed<fg::dds::ControlCommand>(*participant, t::kControlCommand, fg::dds::QosProfile::kCommand);
-      const auto maps = writer_if_allowed<fg::dds::ObstacleMap>(*participant, t::kObstacles, fg::dds::QosProfile::kLatched);
-      const auto targets = writer_if_allowed<fg::dds::TargetReference>(*participant, t::kTarget, fg::dds::QosProfile::kLatched, target_qos);
+      const auto commands =
+          writer_if_allowed<fg::dds::ControlCommand>(*participant, t::kControlCommand, fg::dds::QosProfile::kCommand);
+      const auto maps =
+          writer_if_allowed<fg::dds::ObstacleMap>(*participant, t::kObstacles, fg::dds::QosProfile::kLatched);
+      const auto targets = writer_if_allowed<fg::dds::TargetReference>(*participant, t::kTarget,
+                                                                       fg::dds::QosProfile::kLatched, target_qos);
       std::unique_ptr<fg::dds::Reader<fg::dds::PlantState>> states;
       try {
         states = participant->reader<fg::dds::PlantState>(t::kPlantState, fg::dds::QosProfile::kState);
       } catch (const fg::dds::DdsError& e) {
         std::fprintf(stderr, "dds_probe: no reader of %s: %s\n", t::kPlantState, e.what());
       }
-      std::printf("dds_probe: forging commands, maps and targets for %s on domain %d with %s\n", args["--vehicle"].c_str(),
-                  config.domain_id, fg::dds::vendor_name(config.vendor));
+      std::printf("dds_probe: forging commands, maps and targets for %s on domain %d with %s\n",
+                  args["--vehicle"].c_str(), config.domain_id, fg::dds::vendor_name(config.vendor));
       std::fflush(stdout);
       fg::dds::PlantState state;
       fg::dds::ControlCommand command = forged_command(args["--vehicle"]);

@@ -22,22 +22,22 @@ inline constexpr std::chrono::seconds kSampleTimeout(10);
 
 // The first domain id of each test family; a family uses kFamily + its case index.
 namespace domains {
-inline constexpr int kRoundTrip = 10;       // 4 pairs x 8 types: 10..41
-inline constexpr int kDataAvailable = 42;   // 4 pairs: 42..45
-inline constexpr int kUnwatched = 46;       // 4 pairs: 46..49
-inline constexpr int kLateJoiner = 50;      // 4 pairs
-inline constexpr int kAcknowledged = 54;    // 4 pairs
-inline constexpr int kFrozenReader = 64;    // 4 pairs
-inline constexpr int kLargeMap = 60;        // 4 pairs
-inline constexpr int kKilledWriter = 70;    // 4 pairs
-inline constexpr int kMalformed = 80;       // 2 reader vendors x kinds of malformation: 80..99
-inline constexpr int kWireNames = 100;      // 2 vendors
-inline constexpr int kReaderFilter = 110;   // 2 vendors
-inline constexpr int kConfigErrors = 120;   // 2 vendors x 3 cases: 120..125
-inline constexpr int kMulticast = 126;      // 2 vendors x 2 configurations: 126..129
-inline constexpr int kDiscovery = 175;      // 4 pairs: 175..178
-inline constexpr int kSecurity = 130;       // 4 pairs: 130..133
-inline constexpr int kPeerNames = 134;      // 2 vendors + 1: 134..136
+inline constexpr int kRoundTrip = 10;      // 4 pairs x 8 types: 10..41
+inline constexpr int kDataAvailable = 42;  // 4 pairs: 42..45
+inline constexpr int kUnwatched = 46;      // 4 pairs: 46..49
+inline constexpr int kLateJoiner = 50;     // 4 pairs
+inline constexpr int kAcknowledged = 54;   // 4 pairs
+inline constexpr int kFrozenReader = 64;   // 4 pairs
+inline constexpr int kLargeMap = 60;       // 4 pairs
+inline constexpr int kKilledWriter = 70;   // 4 pairs
+inline constexpr int kMalformed = 80;      // 2 reader vendors x kinds of malformation: 80..99
+inline constexpr int kWireNames = 100;     // 2 vendors
+inline constexpr int kReaderFilter = 110;  // 2 vendors
+inline constexpr int kConfigErrors = 120;  // 2 vendors x 3 cases: 120..125
+inline constexpr int kMulticast = 126;     // 2 vendors x 2 configurations: 126..129
+inline constexpr int kDiscovery = 175;     // 4 pairs: 175..178
+inline constexpr int kSecurity = 130;      // 4 pairs: 130..133
+inline constexpr int kPeerNames = 134;     // 2 vendors + 1: 134..136
 }  // namespace domains
 
 struct VendorPair {

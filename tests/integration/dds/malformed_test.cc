@@ -8,12 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <csignal>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
 #include <tuple>
-#include <unistd.h>
 
 namespace fg::dds::testing {
 namespace {
@@ -72,9 +72,9 @@ TEST_P(DdsMalformed, RejectedCountedAndTheNextValidSampleArrives) {
   EXPECT_EQ(status.rejected, 1u);
   const bool vendor_refuses_on_deserialise = vendor == Vendor::kCycloneDds && kind != "nan";
   const std::string named = vendor_refuses_on_deserialise ? "dropped by Cyclone DDS while deserialising"
-                            : kind == "nan"                ? "v[1]"
-                            : kind == "enum"               ? "source"
-                                                           : "u";
+                            : kind == "nan"               ? "v[1]"
+                            : kind == "enum"              ? "source"
+                                                          : "u";
   EXPECT_NE(status.last_rejection.find(named), std::string::npos) << status.last_rejection;
   EXPECT_NE(status.last_rejection.find(topics::kControlCommand), std::string::npos) << status.last_rejection;
 }

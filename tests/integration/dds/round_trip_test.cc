@@ -34,14 +34,22 @@ void expect_round_trip(const VendorPair& pair, int domain_id) {
 
 void round_trip(TypeId type, const VendorPair& pair, int domain_id) {
   switch (type) {
-    case TypeId::kPlantState: return expect_round_trip<PlantState>(pair, domain_id);
-    case TypeId::kControlCommand: return expect_round_trip<ControlCommand>(pair, domain_id);
-    case TypeId::kTargetReference: return expect_round_trip<TargetReference>(pair, domain_id);
-    case TypeId::kObstacleMap: return expect_round_trip<ObstacleMap>(pair, domain_id);
-    case TypeId::kNmpcRequest: return expect_round_trip<NmpcRequest>(pair, domain_id);
-    case TypeId::kNmpcSolution: return expect_round_trip<NmpcSolution>(pair, domain_id);
-    case TypeId::kGovernorStatus: return expect_round_trip<GovernorStatus>(pair, domain_id);
-    case TypeId::kSafetyStatus: return expect_round_trip<SafetyStatus>(pair, domain_id);
+    case TypeId::kPlantState:
+      return expect_round_trip<PlantState>(pair, domain_id);
+    case TypeId::kControlCommand:
+      return expect_round_trip<ControlCommand>(pair, domain_id);
+    case TypeId::kTargetReference:
+      return expect_round_trip<TargetReference>(pair, domain_id);
+    case TypeId::kObstacleMap:
+      return expect_round_trip<ObstacleMap>(pair, domain_id);
+    case TypeId::kNmpcRequest:
+      return expect_round_trip<NmpcRequest>(pair, domain_id);
+    case TypeId::kNmpcSolution:
+      return expect_round_trip<NmpcSolution>(pair, domain_id);
+    case TypeId::kGovernorStatus:
+      return expect_round_trip<GovernorStatus>(pair, domain_id);
+    case TypeId::kSafetyStatus:
+      return expect_round_trip<SafetyStatus>(pair, domain_id);
   }
 }
 

@@ -12,16 +12,16 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
 #include <tuple>
-#include <unistd.h>
 
 namespace fg::dds::testing {
 namespace {
@@ -39,7 +39,8 @@ const std::string& keystore() {
 // dds_probe ARGS in the background, its output into a file; output() waits for it to end.
 class Probe {
  public:
-  explicit Probe(const std::string& args) : log_(::testing::TempDir() + "security_probe_" + std::to_string(++count_) + "_" + std::to_string(::getpid())) {
+  explicit Probe(const std::string& args)
+      : log_(::testing::TempDir() + "security_probe_" + std::to_string(++count_) + "_" + std::to_string(::getpid())) {
     const std::string command = std::string(FG_DDS_PROBE) + " " + args + " > " + log_ + " 2>&1";
     pid_ = fork();
     if (pid_ == 0) {
@@ -94,18 +95,22 @@ TEST_P(DdsSecurity, OnlyTheGovernorsIdentityCommandsThePlant) {
   auto commands = plant->reader<ControlCommand>(topics::kControlCommand, QosProfile::kCommand);
 
   // The probes offer the command profile's deadline (75 ms) and an infinite-enough lease.
-  const std::string common = " --domain " + std::to_string(domain) + " --seconds 6 --period-ms 50 --deadline-ms 75 --lease-ms 100000";
+  const std::string common =
+      " --domain " + std::to_string(domain) + " --seconds 6 --period-ms 50 --deadline-ms 75 --lease-ms 100000";
   const std::string secure = " --keystore " + keystore();
-  Probe governor("--vendor " + std::string(vendor_name(vendor)) + common + secure + " --identity governor --command-vehicle governor");
+  Probe governor("--vendor " + std::string(vendor_name(vendor)) + common + secure +
+                 " --identity governor --command-vehicle governor");
   Probe stranger("--vendor " + std::string(vendor_name(stranger_vendor)) + common + " --command-vehicle stranger");
-  Probe eavesdropper("--vendor " + std::string(vendor_name(stranger_vendor)) + common + " --topics command-reader --vehicle governor");
+  Probe eavesdropper("--vendor " + std::string(vendor_name(stranger_vendor)) + common +
+                     " --topics command-reader --vehicle governor");
   Probe inspector("--vendor " + std::string(vendor_name(vendor)) + common + secure + " --identity inspector");
 
   int from_governor = 0, from_stranger = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(7);
   ControlCommand got;
   while (std::chrono::steady_clock::now() < until)
-    if (commands->take_within(got, std::chrono::milliseconds(100))) ++(got.vehicle_id == "governor" ? from_governor : from_stranger);
+    if (commands->take_within(got, std::chrono::milliseconds(100)))
+      ++(got.vehicle_id == "governor" ? from_governor : from_stranger);
   EXPECT_GT(from_governor, 20) << "the governor's secure commands did not reach the plant";
   EXPECT_EQ(from_stranger, 0) << "commands without credentials reached the plant";
   EXPECT_EQ(governor.finish().first, 0);
@@ -155,8 +160,10 @@ TEST(DdsSecurityFiles, AnIdentityMadeUnderOtherGrantsIsSignedAgain) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BothVendors, DdsSecurity,
-                         ::testing::Values(Case{Vendor::kCycloneDds, Vendor::kCycloneDds}, Case{Vendor::kCycloneDds, Vendor::kFastDds},
-                                           Case{Vendor::kFastDds, Vendor::kFastDds}, Case{Vendor::kFastDds, Vendor::kCycloneDds}),
+                         ::testing::Values(Case{Vendor::kCycloneDds, Vendor::kCycloneDds},
+                                           Case{Vendor::kCycloneDds, Vendor::kFastDds},
+                                           Case{Vendor::kFastDds, Vendor::kFastDds},
+                                           Case{Vendor::kFastDds, Vendor::kCycloneDds}),
                          case_name);
 
 }  // namespace

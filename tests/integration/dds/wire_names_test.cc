@@ -6,15 +6,15 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
@@ -140,9 +140,9 @@ TEST_P(DdsWireNames, EveryTopicAppearsWithItsTypeName) {
     }
   }
   const std::pair<std::string, std::string> expected[] = {
-      {topics::kPlantState, "fg::msg::PlantState"},     {topics::kControlCommand, "fg::msg::ControlCommand"},
-      {topics::kTarget, "fg::msg::TargetReference"},    {topics::kObstacles, "fg::msg::ObstacleMap"},
-      {topics::kNmpcRequest, "fg::msg::NmpcRequest"},   {topics::kNmpcSolution, "fg::msg::NmpcSolution"},
+      {topics::kPlantState, "fg::msg::PlantState"},         {topics::kControlCommand, "fg::msg::ControlCommand"},
+      {topics::kTarget, "fg::msg::TargetReference"},        {topics::kObstacles, "fg::msg::ObstacleMap"},
+      {topics::kNmpcRequest, "fg::msg::NmpcRequest"},       {topics::kNmpcSolution, "fg::msg::NmpcSolution"},
       {topics::kGovernorStatus, "fg::msg::GovernorStatus"}, {topics::kSafety, "fg::msg::SafetyStatus"}};
   for (const auto& topic_and_type : expected) {
     EXPECT_EQ(announced.count(topic_and_type), 1u)

@@ -6,12 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <ostream>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -22,7 +22,8 @@ struct Case {
 };
 
 std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("arrival_run_test_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("arrival_run_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir.string();
 }
@@ -45,7 +46,8 @@ TEST_P(ArrivalRun, LockstepReachesEveryTargetSafelyAsTheSimDoes) {
   const fg::record::RunSummary summary = fg::testing::read_summary(run);
   EXPECT_EQ(summary.safety().violations(), 0);
   for (const auto& t : summary.targets())
-    EXPECT_TRUE(t.reached_at_s().has_number_value()) << name << ": target [" << t.r(0) << ", " << t.r(1) << "] never reached";
+    EXPECT_TRUE(t.reached_at_s().has_number_value())
+        << name << ": target [" << t.r(0) << ", " << t.r(1) << "] never reached";
   const auto d = fg::testing::trajectory_difference(run + "/trajectory.csv", sim + "/trajectory.csv");
   EXPECT_LT(d.largest, 1e-9) << name << ": the lockstep run left the in-process trajectory at step " << d.at_step;
   std::filesystem::remove_all(sim);
@@ -58,12 +60,12 @@ std::string case_name(const ::testing::TestParamInfo<Case>& info) {
   return n;
 }
 
-INSTANTIATE_TEST_SUITE_P(Shipped, ArrivalRun,
-                         ::testing::Values(Case{"arrival_box_field", "fg-nmpc", 162}, Case{"arrival_box_field", "erg-psc", 163},
-                                           Case{"arrival_polygons", "fg-nmpc", 164}, Case{"arrival_polygons", "erg-psc", 165},
-                                           Case{"arrival_walls", "fg-nmpc", 166}, Case{"arrival_walls", "erg-psc", 167},
-                                           Case{"arrival_tight_corner", "fg-nmpc", 168},
-                                           Case{"arrival_tight_corner", "erg-psc", 169}),
-                         case_name);
+INSTANTIATE_TEST_SUITE_P(
+    Shipped, ArrivalRun,
+    ::testing::Values(Case{"arrival_box_field", "fg-nmpc", 162}, Case{"arrival_box_field", "erg-psc", 163},
+                      Case{"arrival_polygons", "fg-nmpc", 164}, Case{"arrival_polygons", "erg-psc", 165},
+                      Case{"arrival_walls", "fg-nmpc", 166}, Case{"arrival_walls", "erg-psc", 167},
+                      Case{"arrival_tight_corner", "fg-nmpc", 168}, Case{"arrival_tight_corner", "erg-psc", 169}),
+    case_name);
 
 }  // namespace

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <csignal>
@@ -22,9 +24,7 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -34,7 +34,6 @@ using fg::testing::read_file;
 using fg::testing::read_summary;
 
 fg::testing::ProcessResult run_fgctl(const std::string& args) { return fg::testing::run_fgctl(FG_FGCTL, args); }
-
 
 // stdout of a shell command (the pattern trick 14[5] keeps pgrep from matching this shell).
 std::string shell(const std::string& command) {
@@ -48,12 +47,15 @@ std::string shell(const std::string& command) {
 }
 
 std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fgctl_run_test_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("fgctl_run_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir.string();
 }
 
-std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto"; }
+std::string scenario(const std::string& name) {
+  return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto";
+}
 
 void expect_safe_and_complete(const fg::record::RunSummary& s) {
   EXPECT_EQ(s.safety().violations(), 0);
@@ -75,7 +77,8 @@ class LockstepRun : public ::testing::TestWithParam<VendorCase> {
  protected:
   static void SetUpTestSuite() {
     reference_dir_ = temp_dir("sim");
-    const auto r = run_fgctl("sim --quiet --horizon 5 --scenario " + scenario("paper_fig3") + " --out " + reference_dir_);
+    const auto r =
+        run_fgctl("sim --quiet --horizon 5 --scenario " + scenario("paper_fig3") + " --out " + reference_dir_);
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
   static void TearDownTestSuite() { std::filesystem::remove_all(reference_dir_); }
@@ -109,7 +112,8 @@ TEST_P(LockstepRun, EqualsInProcessTrajectoryAndReportReproducesSummary) {
     const auto entry = usage.fields().find(process);
     ASSERT_NE(entry, usage.fields().end()) << process << " missing from " << resources;
     const auto& fields = entry->second.struct_value().fields();
-    ASSERT_TRUE(fields.count("flight_cpu_ms_per_step") && fields.count("flight_context_switches_per_step")) << resources;
+    ASSERT_TRUE(fields.count("flight_cpu_ms_per_step") && fields.count("flight_context_switches_per_step"))
+        << resources;
     EXPECT_GT(fields.at("flight_cpu_ms_per_step").number_value(), 0.0) << process;
     EXPECT_GT(fields.at("flight_context_switches_per_step").number_value(), 0.0) << process;
     EXPECT_GT(fields.at("flight_steps").number_value(), 0.0) << process;
@@ -136,8 +140,9 @@ INSTANTIATE_TEST_SUITE_P(
     Vendors, LockstepRun,
     ::testing::Values(VendorCase{"cyclonedds", "--dds-vendor cyclonedds", 140},
                       VendorCase{"fastdds", "--dds-vendor fastdds", 141},
-                      VendorCase{"mixed", "--dds-vendor cyclonedds --governor-vendor cyclonedds --nmpc-vendor fastdds "
-                                          "--plant-vendor fastdds --insecure",
+                      VendorCase{"mixed",
+                                 "--dds-vendor cyclonedds --governor-vendor cyclonedds --nmpc-vendor fastdds "
+                                 "--plant-vendor fastdds --insecure",
                                  142}),
     [](const ::testing::TestParamInfo<VendorCase>& param_info) { return param_info.param.name; });
 
@@ -153,8 +158,8 @@ class LockstepGovernorAway : public ::testing::TestWithParam<VendorCase> {};
 TEST_P(LockstepGovernorAway, PlantStepsOnUnderTheFailsafeAndTakesCommandsAgain) {
   const VendorCase& c = GetParam();
   const std::string dir = temp_dir("away_" + c.name);
-  const auto r = run_fgctl("run --quiet --no-figures --mode lockstep --domain " + std::to_string(c.domain) + " " + c.flags +
-                           " --duration 6 --command-timeout-ms 100 --fault restart:governor@1+1 --scenario " +
+  const auto r = run_fgctl("run --quiet --no-figures --mode lockstep --domain " + std::to_string(c.domain) + " " +
+                           c.flags + " --duration 6 --command-timeout-ms 100 --fault restart:governor@1+1 --scenario " +
                            scenario("paper_fig3") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output << read_file(dir + "/logs/plant_sim.log");
   // trajectory.csv: k is column 0, the command's source column 14.
@@ -165,7 +170,8 @@ TEST_P(LockstepGovernorAway, PlantStepsOnUnderTheFailsafeAndTakesCommandsAgain) 
   while (std::getline(csv, line)) {
     std::stringstream fields(line);
     std::string field;
-    for (int column = 0; column <= 14 && std::getline(fields, field, ','); ++column) {}
+    for (int column = 0; column <= 14 && std::getline(fields, field, ','); ++column) {
+    }
     sources.push_back(field);
   }
   ASSERT_EQ(sources.size(), 121u);  // k = 0..120: 6 s of 50 ms steps
@@ -195,8 +201,8 @@ INSTANTIATE_TEST_SUITE_P(Vendors, LockstepGovernorAway,
 // obstacles found too late).
 TEST(FgctlRun, SensingRadiusRevealsObstaclesOnTheWay) {
   const std::string dir = temp_dir("sensing");
-  const auto r = run_fgctl("run --quiet --no-figures --domain 143 --sensing-radius 2.5 --scenario " + scenario("paper_fig3") +
-                           " --out " + dir);
+  const auto r = run_fgctl("run --quiet --no-figures --domain 143 --sensing-radius 2.5 --scenario " +
+                           scenario("paper_fig3") + " --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   expect_safe_and_complete(read_summary(dir));
   fg::record::RecordReader reader(dir + "/record.fgrec");
@@ -225,9 +231,9 @@ TEST(FgctlRun, UnusableConfigFilesAndUnsafeNamesAreStartUpErrors) {
     std::string file, reason;
   } cases[] = {{dir, "is a directory"}, {empty, "is empty"}, {not_xml, "is not well-formed XML"}};
   for (const auto& c : cases) {
-    for (const std::string& command : {"run --quiet --no-figures --domain 147 --scenario " + scenario("paper_fig3") +
-                                           " --out " + dir + "/run",
-                                       std::string("topic list --domain 147")}) {
+    for (const std::string& command :
+         {"run --quiet --no-figures --domain 147 --scenario " + scenario("paper_fig3") + " --out " + dir + "/run",
+          std::string("topic list --domain 147")}) {
       const auto r = run_fgctl(command + " --dds-config " + c.file);
       EXPECT_EQ(r.exit_code, 3) << command << " --dds-config " << c.file << "\n" << r.output;
       EXPECT_NE(r.output.find("'" + c.file + "' " + c.reason), std::string::npos) << r.output;
@@ -266,8 +272,10 @@ TEST(FgctlRun, RealTimeModeCompletesAndReportsLatency) {
 TEST(FgctlRun, BenchServicesReportsCycleAndMemoryOfEveryService) {
   const std::string dir = temp_dir("bench_services");
   const std::string page = dir + "/RESULTS.md";
-  const auto r = run_fgctl("bench services --quiet --vendors cyclonedds --realtime-vendor none --repeats 2 --domain 146 "
-                           "--scenario " + scenario("paper_fig3") + " --out " + dir + "/runs --results " + page);
+  const auto r = run_fgctl(
+      "bench services --quiet --vendors cyclonedds --realtime-vendor none --repeats 2 --domain 146 "
+      "--scenario " +
+      scenario("paper_fig3") + " --out " + dir + "/runs --results " + page);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string text = fg::testing::read_file(page);
   EXPECT_NE(text.find("<!-- bench:services -->"), std::string::npos) << text;
@@ -390,9 +398,9 @@ RunClasses classes_while_flying(const std::string& dir, std::vector<std::string>
 // the recorder's class would lose its wake-ups.
 TEST(FgctlRun, RecorderInBatchClassControlLoopInFifoTheOthersInTheNormalOne) {
   const std::string dir = temp_dir("sched");
-  const RunClasses r = classes_while_flying(dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime",
-                                                  "--domain", "147", "--duration", "4", "--scenario",
-                                                  scenario("paper_fig3"), "--out", dir});
+  const RunClasses r =
+      classes_while_flying(dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--domain", "147",
+                                 "--duration", "4", "--scenario", scenario("paper_fig3"), "--out", dir});
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_EQ(all_classes(r.fgctl), (Classes{{SCHED_BATCH, 0}}));
   ASSERT_EQ(r.services.size(), 4u);
@@ -420,9 +428,9 @@ TEST(FgctlRun, RecorderInBatchClassControlLoopInFifoTheOthersInTheNormalOne) {
 // --loop-priority 0: every service in fgctl's class, the loop too.
 TEST(FgctlRun, LoopPriorityZeroLeavesEveryServiceInTheNormalClass) {
   const std::string dir = temp_dir("sched0");
-  const RunClasses r = classes_while_flying(dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime",
-                                                  "--loop-priority", "0", "--domain", "148", "--duration", "4",
-                                                  "--scenario", scenario("paper_fig3"), "--out", dir});
+  const RunClasses r = classes_while_flying(
+      dir, {FG_FGCTL, "run", "--quiet", "--no-figures", "--mode", "realtime", "--loop-priority", "0", "--domain", "148",
+            "--duration", "4", "--scenario", scenario("paper_fig3"), "--out", dir});
   EXPECT_EQ(r.exit_code, 0);
   ASSERT_EQ(r.services.size(), 4u);
   for (const auto& [name, threads] : r.services) EXPECT_EQ(all_classes(threads), (Classes{{SCHED_OTHER, 0}})) << name;

@@ -11,14 +11,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace {
 
@@ -63,8 +63,9 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
   ASSERT_EQ(s.exit_code, 0) << s.output;
 
   std::optional<Stranger> stranger(std::in_place, "--topics forged-states --period-ms 5");
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --insecure --mode lockstep --horizon 5 --domain 171 --join --scenario " +
-                                                      scenario + " --out " + run);
+  const auto r = fg::testing::run_fgctl(
+      FG_FGCTL, "run --quiet --no-figures --insecure --mode lockstep --horizon 5 --domain 171 --join --scenario " +
+                    scenario + " --out " + run);
   stranger.reset();
   // The flight is safe and the same; the forged states were recorded, so a foreign writer reached
   // the loop's readers: the run says who, and fails (exit 6).
@@ -79,7 +80,8 @@ TEST(ForgedStates, AreRefusedCountedAndChangeNothing) {
   EXPECT_NE(log.find("outside 0..2^31-1"), std::string::npos) << log;
   // seq 10^6 is refused as a jump ahead of the last step, or, where it came before the first step and
   // became it, the plant's own states resume the sequence behind it.
-  EXPECT_TRUE(log.find("jumps") != std::string::npos || log.find("Algorithm 1 starts again") != std::string::npos) << log;
+  EXPECT_TRUE(log.find("jumps") != std::string::npos || log.find("Algorithm 1 starts again") != std::string::npos)
+      << log;
   EXPECT_NE(log.find("is not seq x Ts"), std::string::npos) << log;
   const auto counted = log.find(" refused out of sequence");
   ASSERT_NE(counted, std::string::npos) << log;
@@ -101,8 +103,11 @@ TEST(ForgedCommands, AreRefusedOrSaturatedByThePlantCountedAndFailTheRun) {
   std::filesystem::remove_all(run);
   const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
   std::optional<Stranger> stranger(std::in_place, "--topics forged-commands");
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --insecure --mode realtime --horizon 5 --domain 171 --join "
-                                                  "--duration 4 --scenario " + scenario + " --out " + run.string());
+  const auto r =
+      fg::testing::run_fgctl(FG_FGCTL,
+                             "run --quiet --no-figures --insecure --mode realtime --horizon 5 --domain 171 --join "
+                             "--duration 4 --scenario " +
+                                 scenario + " --out " + run.string());
   stranger.reset();
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("outside the actuator limits"), std::string::npos) << r.output;
@@ -117,7 +122,8 @@ TEST(ForgedCommands, AreRefusedOrSaturatedByThePlantCountedAndFailTheRun) {
       << plant_log;
   const auto counted = plant_log.find(" refused (not the governor's)");
   ASSERT_NE(counted, std::string::npos) << plant_log;
-  EXPECT_NE(plant_log.substr(plant_log.rfind(", ", counted) + 2, counted - plant_log.rfind(", ", counted) - 2), "0") << plant_log;
+  EXPECT_NE(plant_log.substr(plant_log.rfind(", ", counted) + 2, counted - plant_log.rfind(", ", counted) - 2), "0")
+      << plant_log;
   std::filesystem::remove_all(run);
 }
 
@@ -130,13 +136,17 @@ TEST(ForgedMaps, AreRefusedCountedAndChangeNothing) {
   const auto base = std::filesystem::temp_directory_path() / ("forged_maps_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(base);
   std::filesystem::create_directories(base);
-  const std::string sim = (base / "sim").string(), run = (base / "run").string(), said = (base / "stranger.out").string();
+  const std::string sim = (base / "sim").string(), run = (base / "run").string(),
+                    said = (base / "stranger.out").string();
   const std::string scenario = std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto";
   const auto s = fg::testing::run_fgctl(FG_FGCTL, "sim --quiet --horizon 5 --scenario " + scenario + " --out " + sim);
   ASSERT_EQ(s.exit_code, 0) << s.output;
   std::optional<Stranger> stranger(std::in_place, "--topics forged-maps --period-ms 5", said);
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --insecure --mode lockstep --horizon 5 --domain 171 --join "
-                                                  "--scenario " + scenario + " --out " + run);
+  const auto r =
+      fg::testing::run_fgctl(FG_FGCTL,
+                             "run --quiet --no-figures --insecure --mode lockstep --horizon 5 --domain 171 --join "
+                             "--scenario " +
+                                 scenario + " --out " + run);
   stranger.reset();
   const std::string governor_log = fg::testing::read_file(run + "/logs/governor.log");
   ASSERT_EQ(r.exit_code, 6) << r.output << governor_log;
@@ -167,8 +177,11 @@ TEST(ForgedInputs, EachServiceTakesItsInputFromTheTopicsWriterOnly) {
   const auto s = fg::testing::run_fgctl(FG_FGCTL, "sim --quiet --horizon 5 --scenario " + scenario + " --out " + sim);
   ASSERT_EQ(s.exit_code, 0) << s.output;
   std::optional<Stranger> stranger(std::in_place, "--topics forged-all", (base / "stranger.out").string());
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --insecure --mode lockstep --horizon 5 --domain 171 --join "
-                                                  "--scenario " + scenario + " --out " + run);
+  const auto r =
+      fg::testing::run_fgctl(FG_FGCTL,
+                             "run --quiet --no-figures --insecure --mode lockstep --horizon 5 --domain 171 --join "
+                             "--scenario " +
+                                 scenario + " --out " + run);
   stranger.reset();
   ASSERT_EQ(r.exit_code, 4) << r.output;
   const fg::record::RunSummary summary = fg::testing::read_summary(run);
@@ -195,7 +208,8 @@ class SecureRun : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SecureRun, StrangersWithoutTheSystemsCredentialsChangeNothing) {
   const std::string vendor = GetParam();
-  const auto base = std::filesystem::temp_directory_path() / ("secure_run_test_" + vendor + "_" + std::to_string(::getpid()));
+  const auto base =
+      std::filesystem::temp_directory_path() / ("secure_run_test_" + vendor + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(base);
   std::filesystem::create_directories(base);
   const std::string sim = (base / "sim").string(), run = (base / "run").string(), keys = (base / "keys").string();
@@ -206,11 +220,14 @@ TEST_P(SecureRun, StrangersWithoutTheSystemsCredentialsChangeNothing) {
   const auto k = fg::testing::run_fgctl(FG_FGCTL, "security create-keystore " + keys);
   ASSERT_EQ(k.exit_code, 0) << k.output;
   std::optional<Stranger> blind(std::in_place, "--vendor " + vendor + " --topics forged-all", blind_out);
-  std::optional<Stranger> inspector(std::in_place, "--vendor " + vendor + " --topics forged-all --keystore " + keys + " --identity inspector",
-                                    inspector_out);
-  const auto r = fg::testing::run_fgctl(FG_FGCTL, "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join "
-                                                  "--dds-vendor " + vendor + " --keystore " + keys +
-                                                  " --scenario " + scenario + " --out " + run);
+  std::optional<Stranger> inspector(
+      std::in_place, "--vendor " + vendor + " --topics forged-all --keystore " + keys + " --identity inspector",
+      inspector_out);
+  const auto r =
+      fg::testing::run_fgctl(FG_FGCTL,
+                             "run --quiet --no-figures --mode lockstep --horizon 5 --domain 171 --join "
+                             "--dds-vendor " +
+                                 vendor + " --keystore " + keys + " --scenario " + scenario + " --out " + run);
   blind.reset();
   inspector.reset();
   ASSERT_EQ(r.exit_code, 0) << r.output << fg::testing::read_file(run + "/logs/plant_sim.log");
@@ -223,7 +240,8 @@ TEST_P(SecureRun, StrangersWithoutTheSystemsCredentialsChangeNothing) {
   const auto d = fg::testing::trajectory_difference(run + "/trajectory.csv", sim + "/trajectory.csv");
   EXPECT_LT(d.largest, 1e-9) << "largest difference at step " << d.at_step;
   // What the platform reports of the attempts: on the stranger's side, writers that never matched.
-  const std::string blind_said = fg::testing::read_file(blind_out), inspector_said = fg::testing::read_file(inspector_out);
+  const std::string blind_said = fg::testing::read_file(blind_out),
+                    inspector_said = fg::testing::read_file(inspector_out);
   EXPECT_NE(blind_said.find("forging commands, maps and targets"), std::string::npos) << blind_said;
   EXPECT_NE(blind_said.find("matched: command 0 map 0 target 0"), std::string::npos) << blind_said;
   EXPECT_NE(inspector_said.find("no writer of fg/control/command"), std::string::npos) << inspector_said;

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -19,9 +21,7 @@
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 namespace {
 
@@ -43,7 +43,9 @@ pid_t service_pid(const std::string& service, int domain) {
 }
 
 // fgctl run in the background; its output into `log`.
-pid_t start_run(const std::string& args, const std::string& log) { return fg::testing::start_fgctl(FG_FGCTL, args, log); }
+pid_t start_run(const std::string& args, const std::string& log) {
+  return fg::testing::start_fgctl(FG_FGCTL, args, log);
+}
 
 using fg::testing::wait_exit;
 
@@ -54,7 +56,8 @@ std::string run_args(const Case& c, const std::string& dir) {
 
 void expect_safe_and_complete(const fg::record::RunSummary& s) {
   EXPECT_EQ(s.safety().violations(), 0);
-  for (const auto& t : s.targets()) EXPECT_TRUE(t.reached_at_s().has_number_value()) << "[" << t.r(0) << ", " << t.r(1) << "]";
+  for (const auto& t : s.targets())
+    EXPECT_TRUE(t.reached_at_s().has_number_value()) << "[" << t.r(0) << ", " << t.r(1) << "]";
 }
 
 // Line 23 in the path of every NMPC command of the record, the first after a governor's restart
@@ -84,7 +87,8 @@ TEST_P(KilledFromOutside, IsStartedAgainAndTheFlightCompletes) {
   std::random_device device;
   const double at = std::uniform_real_distribution<double>(2.0, 14.0)(device);  // wall-clock s after the start
   RecordProperty("kill_after_s", std::to_string(at));
-  const auto dir = std::filesystem::temp_directory_path() / ("supervision_test_" + c.service + "_" + c.vendor + "_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("supervision_test_" + c.service + "_" + c.vendor + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const std::string log = dir.string() + ".log";
   const pid_t run = start_run(run_args(c, dir.string()), log);
@@ -114,7 +118,9 @@ INSTANTIATE_TEST_SUITE_P(Services, KilledFromOutside,
                          ::testing::Values(Case{"nmpc", "cyclonedds", 172}, Case{"perception", "cyclonedds", 173},
                                            Case{"governor", "cyclonedds", 174}, Case{"nmpc", "fastdds", 175},
                                            Case{"perception", "fastdds", 176}, Case{"governor", "fastdds", 177}),
-                         [](const ::testing::TestParamInfo<Case>& param) { return param.param.service + "_" + param.param.vendor; });
+                         [](const ::testing::TestParamInfo<Case>& param) {
+                           return param.param.service + "_" + param.param.vendor;
+                         });
 
 // SIGSTOP of the nmpc for 2 s, then SIGCONT: the governor's fallback carries the steps it misses and
 // the NMPC's commands come back after it; nothing is restarted (the process never exited).

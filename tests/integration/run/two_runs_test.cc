@@ -21,7 +21,9 @@ using fg::testing::start_fgctl;
 using fg::testing::trajectory_difference;
 using fg::testing::wait_exit;
 
-std::string scenario(const std::string& name) { return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto"; }
+std::string scenario(const std::string& name) {
+  return std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto";
+}
 
 struct RunSpec {
   std::string name, scenario, controller, extra;
@@ -96,7 +98,8 @@ TEST_F(TwoRuns, StartedThreeSecondsApartTheSecondPassesTheFirstsDomainBy) {
   ASSERT_EQ(wait_exit(pa), 0) << read_file(a + ".log");
   const fg::record::RunSummary sa = read_summary(a), sb = read_summary(b);
   EXPECT_NE(sa.domain_id(), sb.domain_id());
-  EXPECT_NE(read_file(b + ".log").find("run: passed over domain " + std::to_string(sa.domain_id()) + ": "), std::string::npos)
+  EXPECT_NE(read_file(b + ".log").find("run: passed over domain " + std::to_string(sa.domain_id()) + ": "),
+            std::string::npos)
       << read_file(b + ".log");
   EXPECT_EQ(sa.safety().violations(), 0);
   EXPECT_EQ(sa.other_run_samples(), 0);
@@ -111,7 +114,8 @@ TEST_F(TwoRuns, AskedForADomainInUseRefusedUnlessJoinedThenKeptApartByRunId) {
   std::this_thread::sleep_for(std::chrono::seconds(3));
   const pid_t pr = start_fgctl(FG_FGCTL, args(kWalls, refused, "--domain 210"), refused + ".log");
   EXPECT_EQ(wait_exit(pr), 5) << read_file(refused + ".log");
-  EXPECT_NE(read_file(refused + ".log").find("domain 210 is in use by"), std::string::npos) << read_file(refused + ".log");
+  EXPECT_NE(read_file(refused + ".log").find("domain 210 is in use by"), std::string::npos)
+      << read_file(refused + ".log");
   const pid_t pb = start_fgctl(FG_FGCTL, args(kWalls, b, "--domain 210 --join"), b + ".log");
   ASSERT_EQ(wait_exit(pb), 0) << read_file(b + ".log");
   ASSERT_EQ(wait_exit(pa), 0) << read_file(a + ".log");

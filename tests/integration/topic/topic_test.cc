@@ -5,6 +5,8 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -19,9 +21,7 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -38,7 +38,8 @@ std::string read_file(const std::string& path) {
 }
 
 std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fgctl_topic_test_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("fgctl_topic_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
@@ -122,8 +123,8 @@ Struct parse_json(const std::string& text) {
 
 // The member names of every struct of idl/fg_msgs.idl, by struct name.
 std::map<std::string, std::set<std::string>> idl_members() {
-  const std::string idl = std::regex_replace(read_file(std::string(FG_SOURCE_DIR) + "/idl/fg_msgs.idl"),
-                                             std::regex("//[^\n]*"), "");
+  const std::string idl =
+      std::regex_replace(read_file(std::string(FG_SOURCE_DIR) + "/idl/fg_msgs.idl"), std::regex("//[^\n]*"), "");
   std::map<std::string, std::set<std::string>> out;
   const std::regex structure("struct\\s+(\\w+)\\s*\\{([^}]*)\\}");
   const std::regex member("(\\w+)\\s*(\\[[^\\]]*\\])?\\s*;");
@@ -136,8 +137,8 @@ std::map<std::string, std::set<std::string>> idl_members() {
 
 struct TopicCase {
   const char* topic;
-  const char* type;          // IDL struct
-  const char* payload_field; // record::Sample's oneof field
+  const char* type;           // IDL struct
+  const char* payload_field;  // record::Sample's oneof field
 };
 const std::vector<TopicCase> kTopics = {
     {"fg/plant/state", "PlantState", "plant_state"},
@@ -166,7 +167,8 @@ class TopicTest : public testing::TestWithParam<Vendors> {
  protected:
   // fgctl's options for this case: its vendor, the domain, and the keystore of a secure system.
   std::string on(int domain) const {
-    return " --domain " + std::to_string(domain) + " --dds-vendor " + GetParam().fgctl + (keys_.empty() ? "" : " --keystore " + keys_);
+    return " --domain " + std::to_string(domain) + " --dds-vendor " + GetParam().fgctl +
+           (keys_.empty() ? "" : " --keystore " + keys_);
   }
   // DDS Security where the vendors allow it: the system and fgctl on one vendor (docs/SECURITY.md).
   bool secure() const { return GetParam().services == GetParam().fgctl; }
@@ -186,10 +188,22 @@ TEST_P(TopicTest, InspectsARunningSystem) {
   const int domain = 160 + GetParam().index;
   const std::string dir = temp_dir("system_" + std::to_string(domain));
   if (secure()) keys_ = dir + "/keys";
-  std::vector<std::string> run_argv = {std::string(FG_BIN_DIR) + "/fgctl", "run", "--scenario",
-                                       std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3_long.textproto", "--mode",
-                                       "realtime", "--duration", "60", "--domain", std::to_string(domain), "--dds-vendor",
-                                       GetParam().services, "--quiet", "--no-figures", "--out", dir + "/run"};
+  std::vector<std::string> run_argv = {std::string(FG_BIN_DIR) + "/fgctl",
+                                       "run",
+                                       "--scenario",
+                                       std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3_long.textproto",
+                                       "--mode",
+                                       "realtime",
+                                       "--duration",
+                                       "60",
+                                       "--domain",
+                                       std::to_string(domain),
+                                       "--dds-vendor",
+                                       GetParam().services,
+                                       "--quiet",
+                                       "--no-figures",
+                                       "--out",
+                                       dir + "/run"};
   if (secure()) run_argv.insert(run_argv.end(), {"--keystore", keys_});
   else run_argv.push_back("--insecure");
   Background run(run_argv, dir + "/run.log");
@@ -226,7 +240,8 @@ TEST_P(TopicTest, InspectsARunningSystem) {
     const auto& writers = fields.at("writers").list_value().values();
     EXPECT_GE(writers.size(), 1) << c.topic;
     EXPECT_GE(fields.at("readers").list_value().values().size(), 1) << c.topic;
-    for (const Value& w : writers) EXPECT_EQ(w.struct_value().fields().at("vendor").string_value(), GetParam().services) << c.topic;
+    for (const Value& w : writers)
+      EXPECT_EQ(w.struct_value().fields().at("vendor").string_value(), GetParam().services) << c.topic;
   }
   const auto& state_writers = listed["fg/plant/state"]->struct_value().fields().at("writers").list_value().values();
   ASSERT_EQ(state_writers.size(), 1);
@@ -246,7 +261,8 @@ TEST_P(TopicTest, InspectsARunningSystem) {
     EXPECT_GT(f.at("pid").number_value(), 0) << nodes.out;
     EXPECT_TRUE(f.at("alive").bool_value());
   }
-  for (const char* service : {"plant_sim", "perception", "governor", "nmpc"}) EXPECT_TRUE(names.count(service)) << nodes.out;
+  for (const char* service : {"plant_sim", "perception", "governor", "nmpc"})
+    EXPECT_TRUE(names.count(service)) << nodes.out;
 
   // echo --json --once of every topic: one JSON object with every field of the IDL struct.
   const auto members = idl_members();
@@ -283,8 +299,9 @@ TEST_P(TopicTest, PublishedTargetMovesTheVehicle) {
   const int domain = 170 + GetParam().index;
   const std::string dir = temp_dir("pub_" + std::to_string(domain));
   const std::string scenario = std::string(FG_SOURCE_DIR) + "/tests/integration/topic/open_field.textproto";
-  const std::vector<std::string> common = {"--scenario", scenario, "--domain", std::to_string(domain), "--dds-vendor",
-                                           GetParam().services, "--log-level", "warn"};
+  const std::vector<std::string> common = {"--scenario",           scenario,       "--domain",
+                                           std::to_string(domain), "--dds-vendor", GetParam().services,
+                                           "--log-level",          "warn"};
   std::vector<std::unique_ptr<Background>> services;
   const auto start = [&](const std::string& binary, std::vector<std::string> extra) {
     std::vector<std::string> argv = {std::string(FG_BIN_DIR) + "/" + binary};

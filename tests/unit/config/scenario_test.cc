@@ -61,7 +61,8 @@ TEST(Scenario, DefaultsAreThePapers) {
 
 TEST(Scenario, ShippedScenariosLoad) {
   for (const char* name : {"paper_fig3", "paper_fig3_long"}) {
-    const LoadedScenario s = load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto");
+    const LoadedScenario s =
+        load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/" + name + ".textproto");
     EXPECT_EQ(s.obstacles.size(), 15u) << name;
     EXPECT_EQ(s.targets.size(), 4u) << name;
     EXPECT_EQ(s.targets.back().r, Eigen::Vector2d(0.9, 1.1));
@@ -97,8 +98,9 @@ TEST(Scenario, ErrorsNameFileLineAndField) {
   EXPECT_NE(e.find("tuning.kappa_rate: lambda must be in (0, 1)"), std::string::npos) << e;
   e = error_of(replace(kMinimal, "name: \"t\"", "name: \"t\"\nvehicle { thrust_max: 5 }"));
   EXPECT_NE(e.find("vehicle: planar quadrotor: hover thrust"), std::string::npos) << e;
-  e = error_of(replace(kMinimal, "circle { center: [3, 0] radius: 0.5 }",
-                       "polygon { vertices { p: [2, 0] } vertices { p: [3, 1] } vertices { p: [2.5, 0.2] } vertices { p: [4, 0] } }"));
+  e = error_of(replace(
+      kMinimal, "circle { center: [3, 0] radius: 0.5 }",
+      "polygon { vertices { p: [2, 0] } vertices { p: [3, 1] } vertices { p: [2.5, 0.2] } vertices { p: [4, 0] } }"));
   EXPECT_NE(e.find("world.obstacles[0].polygon"), std::string::npos) << e;
 }
 
@@ -121,13 +123,16 @@ TEST(Scenario, CapsAndNamesAreCheckedBeforeAnyWork) {
   EXPECT_EQ(parse_scenario(replace(kMinimal, "name: \"t\"\n", ""), "../dir/My World!.textproto").name, "My_World_");
 
   std::string obstacles;
-  for (int i = 0; i < 100000; ++i) obstacles += "obstacles { circle { center: [" + std::to_string(10 + i) + ", 0] radius: 0.1 } }\n";
+  for (int i = 0; i < 100000; ++i)
+    obstacles += "obstacles { circle { center: [" + std::to_string(10 + i) + ", 0] radius: 0.1 } }\n";
   const auto started = std::chrono::steady_clock::now();
   std::string e = error_of(replace(kMinimal, "world {\n", "world {\n" + obstacles));
   EXPECT_NE(e.find("world.obstacles: 100001 obstacles, over the cap of 4096"), std::string::npos) << e.substr(0, 300);
   e = error_of(replace(kMinimal, "name: \"t\"", "name: \"t\"\ntuning { horizon: 100000 }"));
   EXPECT_NE(e.find("tuning.horizon: must be <= 200"), std::string::npos) << e;
-  RecordProperty("refusals_ms", std::to_string(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
+  RecordProperty(
+      "refusals_ms",
+      std::to_string(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
 
   const std::string big = ::testing::TempDir() + "scenario_test_big.textproto";
   std::ofstream(big) << std::string(kMaxScenarioBytes + 1, ' ');
@@ -146,9 +151,9 @@ TEST(Scenario, AMapAtTheCapIsBuiltInOnePass) {
   for (int i = 0; i < kMaxObstacles; ++i)
     obstacles += "obstacles { circle { center: [" + std::to_string(5 + (i % 64)) + ", " + std::to_string(-32 + i / 64) +
                  "] radius: 0.2 } }\n";
-  const LoadedScenario s = parse_scenario(replace(kMinimal, "world {\n  obstacles { circle { center: [3, 0] radius: 0.5 } }\n",
-                                                  "world {\n" + obstacles),
-                                          "cap.textproto");
+  const LoadedScenario s = parse_scenario(
+      replace(kMinimal, "world {\n  obstacles { circle { center: [3, 0] radius: 0.5 } }\n", "world {\n" + obstacles),
+      "cap.textproto");
   ASSERT_EQ(s.obstacles.size(), static_cast<std::size_t>(kMaxObstacles));
   const geometry::ObstacleMap batch = s.make_map();
   geometry::ObstacleMap one_by_one(batch.vehicle_radius());
@@ -156,7 +161,8 @@ TEST(Scenario, AMapAtTheCapIsBuiltInOnePass) {
   geometry::ObstacleMap first_300(batch.vehicle_radius());
   first_300.add_all({s.obstacles.begin(), s.obstacles.begin() + 300});
   EXPECT_EQ(batch.version(), geometry::ObstacleMap(batch.vehicle_radius()).version() + 1);
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(20.5, 3.3, 0), Eigen::Vector3d(60, -40, 0)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(20.5, 3.3, 0), Eigen::Vector3d(60, -40, 0)}) {
     EXPECT_EQ(first_300.min_distance(p), one_by_one.min_distance(p));
     EXPECT_GT(batch.min_distance(p), -1.0);
   }

@@ -22,7 +22,8 @@ using geometry::ObstacleSpec;
 // The in-process NMPC, keeping its last answer for the audit.
 class RecordingClient final : public nmpc::NmpcClient<Model> {
  public:
-  RecordingClient(const nmpc::Ocp<Model>& ocp, const geometry::ObstacleMap& map) : solver_(ocp, nmpc::SqpSettings{}, map) {}
+  RecordingClient(const nmpc::Ocp<Model>& ocp, const geometry::ObstacleMap& map)
+      : solver_(ocp, nmpc::SqpSettings{}, map) {}
   nmpc::NmpcReply<Model> solve(const nmpc::NmpcRequest<Model>& request) override {
     last_request = request;
     last_reply = solver_.solve(request);
@@ -91,7 +92,7 @@ class Arrival : public ::testing::TestWithParam<Law> {
           EXPECT_TRUE(client.last_reply.solved) << "k " << k;
           EXPECT_EQ(client.last_request.v, v) << "k " << k;
           const Trajectory<Model> candidate = poss(client.last_reply.solution, law, v);  // lines 21-22
-          EXPECT_GE(dsm.evaluate(candidate.states.back(), v).value, 0.0) << "k " << k;  // line 23
+          EXPECT_GE(dsm.evaluate(candidate.states.back(), v).value, 0.0) << "k " << k;   // line 23
         }
       }
       v_before = record.v;
@@ -172,8 +173,7 @@ TEST_P(Arrival, ComesBackIntoVDeltaAfterAMapUpdate) {
   const int back = first_back(f);
   ASSERT_GE(back, kUpdate) << law_name(GetParam()) << ": v never back in V_delta, ended at " << f.final_v.transpose();
   EXPECT_LE(back, kUpdate + kBound);
-  for (int k = back; k < kSteps; ++k)
-    EXPECT_TRUE(in_truth.contains(Reference(f.v[k].x(), f.v[k].y()))) << "k " << k;
+  for (int k = back; k < kSteps; ++k) EXPECT_TRUE(in_truth.contains(Reference(f.v[k].x(), f.v[k].y()))) << "k " << k;
   EXPECT_EQ(f.violations, 0);
   const Flight away = fly({0.0, 0.0}, {0.0, -2.0}, 200, update, &truth);  // and a target elsewhere is reached
   EXPECT_TRUE(away.reached) << law_name(GetParam()) << ": v ended at " << away.final_v.transpose();
@@ -185,7 +185,9 @@ TEST_P(Arrival, ComesBackIntoVDeltaAfterAMapUpdate) {
   EXPECT_EQ(paper.violations, 0);
 }
 
-std::string test_name(const ::testing::TestParamInfo<Law>& param) { return param.param == Law::kErgPsc ? "ErgPsc" : "FgNmpc"; }
+std::string test_name(const ::testing::TestParamInfo<Law>& param) {
+  return param.param == Law::kErgPsc ? "ErgPsc" : "FgNmpc";
+}
 INSTANTIATE_TEST_SUITE_P(Laws, Arrival, ::testing::Values(Law::kErgPsc, Law::kFgNmpc), test_name);
 
 }  // namespace

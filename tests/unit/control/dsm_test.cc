@@ -1,8 +1,8 @@
 #include "common/control/governor/dynamic_safety_margin.h"
 #include "tests/unit/control/test_world.h"
 
-#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
+#include <Eigen/Cholesky>
 
 #include <random>
 

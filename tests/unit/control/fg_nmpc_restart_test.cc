@@ -19,7 +19,9 @@ class FirstAnswerIntoAnObstacle final : public nmpc::NmpcClient<Model> {
  public:
   FirstAnswerIntoAnObstacle(const nmpc::Ocp<Model>& ocp, const nmpc::SqpSettings& settings,
                             const geometry::ObstacleMap& map)
-      : solver_(ocp, settings, map), map_(&map), full_thrust_(ocp.law().model().continuous().input_upper()(Plant::kThrust)) {}
+      : solver_(ocp, settings, map),
+        map_(&map),
+        full_thrust_(ocp.law().model().continuous().input_upper()(Plant::kThrust)) {}
   nmpc::NmpcReply<Model> solve(const nmpc::NmpcRequest<Model>& request) override {
     nmpc::NmpcReply<Model> reply = solver_.solve(request);
     if (answered_++ > 0 || !reply.solved) return reply;

@@ -22,8 +22,10 @@ using Model = services::Model;
 // Each file: the requests the SQP named by `baseline` did not finish, recorded by `fgctl bench
 // convergence --record-hard FILE --record-against BASELINE`.
 // The first input must match the optimum's to `input_tolerance`.
-void expect_converged_where_the_baseline_did_not(const std::string& file, const std::string& baseline, double input_tolerance) {
-  const config::LoadedScenario scenario = config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
+void expect_converged_where_the_baseline_did_not(const std::string& file, const std::string& baseline,
+                                                 double input_tolerance) {
+  const config::LoadedScenario scenario =
+      config::load_scenario_file(FG_SOURCE_DIR "/deploy/scenarios/paper_fig3.textproto");
   const geometry::ObstacleMap map = scenario.make_map();
   std::ifstream in(std::string(FG_SOURCE_DIR "/tests/data/") + file);
   ASSERT_TRUE(in) << file;
@@ -38,8 +40,8 @@ void expect_converged_where_the_baseline_did_not(const std::string& file, const 
     SqpSolver<Model> solver(stack->ocp, stack->sqp);
     const SqpResult<Model> result = solver.solve(r.x, r.v, r.warm_start, map);
     const std::string which = file + ": N = " + std::to_string(r.horizon) + ", request " + std::to_string(r.seq);
-    ASSERT_EQ(result.status, SqpStatus::kConverged) << which << ": " << to_string(result.status) << " after "
-                                                    << result.iterations << " iterations";
+    ASSERT_EQ(result.status, SqpStatus::kConverged)
+        << which << ": " << to_string(result.status) << " after " << result.iterations << " iterations";
     EXPECT_LE(std::abs(result.objective - r.objective), 1e-8 * std::abs(r.objective)) << which;
     EXPECT_LE((result.trajectory.inputs.front() - r.first_input).lpNorm<Eigen::Infinity>(), input_tolerance) << which;
     // The baseline on the same request still does not finish (the data's reason to be here), so
@@ -54,7 +56,8 @@ void expect_converged_where_the_baseline_did_not(const std::string& file, const 
       settings.qp_cold_restart = false;
     }
     const SqpStatus before = SqpSolver<Model>(stack->ocp, settings).solve(r.x, r.v, r.warm_start, map).status;
-    EXPECT_TRUE(before == SqpStatus::kIterationLimit || before == SqpStatus::kQpFailure) << which << ": " << to_string(before);
+    EXPECT_TRUE(before == SqpStatus::kIterationLimit || before == SqpStatus::kQpFailure)
+        << which << ": " << to_string(before);
   }
   EXPECT_GE(count, 3);
 }

@@ -1,8 +1,8 @@
 #include "common/control/lqr.h"
 #include "tests/unit/control/test_world.h"
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 namespace fg::control {
 namespace {
@@ -60,13 +60,18 @@ TEST(Poss, ShiftsAndPadsWithThePsc) {
   const auto s = poss(t, w.law, v);
   ASSERT_EQ(s.horizon(), 5);
   ASSERT_EQ(s.states.size(), 6u);
-  for (int i = 0; i < 5; ++i) EXPECT_EQ(s.states[static_cast<std::size_t>(i)], t.states[static_cast<std::size_t>(i) + 1]);  // (16)
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.inputs[static_cast<std::size_t>(i)], t.inputs[static_cast<std::size_t>(i) + 1]);  // (17)
+  for (int i = 0; i < 5; ++i)
+    EXPECT_EQ(s.states[static_cast<std::size_t>(i)], t.states[static_cast<std::size_t>(i) + 1]);  // (16)
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(s.inputs[static_cast<std::size_t>(i)], t.inputs[static_cast<std::size_t>(i) + 1]);  // (17)
   EXPECT_EQ(s.inputs.back(), w.law(t.states.back(), v));
   EXPECT_EQ(s.states.back(), w.model.step(t.states.back(), s.inputs.back()));
   // The shifted trajectory is dynamically consistent.
   for (int i = 0; i < 5; ++i)
-    EXPECT_LT((w.model.step(s.states[static_cast<std::size_t>(i)], s.inputs[static_cast<std::size_t>(i)]) - s.states[static_cast<std::size_t>(i) + 1]).norm(), 1e-12);
+    EXPECT_LT((w.model.step(s.states[static_cast<std::size_t>(i)], s.inputs[static_cast<std::size_t>(i)]) -
+               s.states[static_cast<std::size_t>(i) + 1])
+                  .norm(),
+              1e-12);
   Trajectory<Model> bad;
   EXPECT_THROW(poss(bad, w.law, v), std::invalid_argument);
 }

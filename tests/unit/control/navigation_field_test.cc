@@ -1,6 +1,6 @@
+#include "common/control/governor/navigation_field.h"
 #include "common/control/governor/admissibility.h"
 #include "common/control/governor/feasible_step.h"
-#include "common/control/governor/navigation_field.h"
 #include "common/control/governor/reference_update.h"
 #include "tests/unit/control/test_world.h"
 
@@ -35,8 +35,8 @@ TEST(NavigationField, RepulsionBalancesAttractionAtTheStaticMargin) {
   const Eigen::Vector3d v(-(1.0 + kR + t.nf_static_margin), 0.0, 0.0);
   const auto p = nf.evaluate(v, {5, 0, 0}, map);
   EXPECT_EQ(p.worst_obstacle, 0);
-  EXPECT_NEAR((p.attraction + p.repulsion).norm(), 0.0, 1e-9);  // weight (ζ − δ)/(ζ − δ) = 1
-  EXPECT_NEAR(p.circulation.norm(), t.nf_circulation, 1e-12);  // circulation still moves v around
+  EXPECT_NEAR((p.attraction + p.repulsion).norm(), 0.0, 1e-9);            // weight (ζ − δ)/(ζ − δ) = 1
+  EXPECT_NEAR(p.circulation.norm(), t.nf_circulation, 1e-12);             // circulation still moves v around
   EXPECT_NEAR(p.circulation.dot(Eigen::Vector3d(-1, 0, 0)), 0.0, 1e-12);  // tangential
 }
 

@@ -1,7 +1,7 @@
+#include "common/control/nmpc/sqp.h"
 #include "common/config/scenario.h"
 #include "common/control/erg_psc.h"
 #include "common/control/fg_nmpc.h"
-#include "common/control/nmpc/sqp.h"
 #include "common/control/simulation.h"
 #include "tests/unit/control/test_world.h"
 
@@ -38,8 +38,11 @@ class SqpOnFig3 : public ::testing::Test {
     const std::size_t stride = run.steps.size() / static_cast<std::size_t>(count);
     for (std::size_t k = stride; k < run.steps.size(); k += stride) {
       // A reference ahead of the flown one, so that the OCP has work to do.
-      const Eigen::Vector3d v = run.steps[k].record.v + 0.3 * (run.steps[k].record.r - run.steps[k].record.v).normalized();
-      out.push_back({run.steps[k].x, plant_.reference_from_position(run.steps[k].record.v.isApprox(run.steps[k].record.r) ? run.steps[k].record.v : v)});
+      const Eigen::Vector3d v =
+          run.steps[k].record.v + 0.3 * (run.steps[k].record.r - run.steps[k].record.v).normalized();
+      out.push_back(
+          {run.steps[k].x, plant_.reference_from_position(
+                               run.steps[k].record.v.isApprox(run.steps[k].record.r) ? run.steps[k].record.v : v)});
     }
     return out;
   }
@@ -70,7 +73,8 @@ TEST_F(SqpOnFig3, ConvergedPointsAreFirstOrderOptimalAndLocallyMinimal) {
         for (int i = 0; i < horizon; ++i) {
           Input du(noise(rng), noise(rng));
           const Input u = (r.trajectory.inputs[static_cast<std::size_t>(i)] + 1e-3 * du)
-                              .cwiseMax(plant_.input_lower()).cwiseMin(plant_.input_upper());
+                              .cwiseMax(plant_.input_lower())
+                              .cwiseMin(plant_.input_upper());
           t.inputs.push_back(u);
           t.states.push_back(model_.step(t.states.back(), u));
         }

@@ -74,7 +74,8 @@ TEST(TrajectoryBounds, MarginBetweenNodesMatchesTheTruePath) {
   }
   EXPECT_GT(peaks_caught, 20) << "the trials must include peaks between inside nodes";
   RecordProperty("worst_error", std::to_string(worst_error));
-  std::printf("worst |margin - true| %.2e over 2000 intervals, %d peaks between inside nodes\n", worst_error, peaks_caught);
+  std::printf("worst |margin - true| %.2e over 2000 intervals, %d peaks between inside nodes\n", worst_error,
+              peaks_caught);
 }
 
 // Over several intervals the margin is the smallest interval's: one bad interval decides.

@@ -90,7 +90,8 @@ TEST(ConfigFile, FastDdsProfileMustDropBuiltinTransportsAndNameAPeer) {
            "</rtps></participant></profiles></dds>";
   };
   const std::string no_builtin = "<useBuiltinTransports>false</useBuiltinTransports>";
-  const std::string peers = "<initialPeersList><locator><udpv4><address>127.0.0.1</address></udpv4></locator></initialPeersList>";
+  const std::string peers =
+      "<initialPeersList><locator><udpv4><address>127.0.0.1</address></udpv4></locator></initialPeersList>";
   const std::string is_default = " is_default_profile=\"true\"";
   expect_refused(write_temp("f1.xml", fast("", no_builtin + "<builtin>" + peers + "</builtin>")), Vendor::kFastDds,
                  "no participant profile with is_default_profile");

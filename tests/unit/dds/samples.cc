@@ -65,7 +65,9 @@ class Description {
 
 long long as_int(bool b) { return b ? 1 : 0; }
 template <class E>
-long long as_int(E e) { return static_cast<long long>(e); }
+long long as_int(E e) {
+  return static_cast<long long>(e);
+}
 
 Obstacle obstacle(ShapeKind kind, std::uint32_t id, Distinct& d) {
   Obstacle o;
@@ -143,7 +145,8 @@ ObstacleMap large_obstacle_map(int obstacles) {
   m.version = 505;
   m.vehicle_radius = d();
   for (int i = 0; i < obstacles; ++i) {
-    m.obstacles.push_back(obstacle(static_cast<ShapeKind>(i % kShapeKindCount), static_cast<std::uint32_t>(1000 + i), d));
+    m.obstacles.push_back(
+        obstacle(static_cast<ShapeKind>(i % kShapeKindCount), static_cast<std::uint32_t>(1000 + i), d));
   }
   return m;
 }
@@ -239,70 +242,133 @@ SafetyStatus safety_status_sample() {
 }
 
 std::string describe(const PlantState& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .field("sim_time_s", m.sim_time_s).list("x", m.x).list("u_applied", m.u_applied).str();
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .field("sim_time_s", m.sim_time_s)
+      .list("x", m.x)
+      .list("u_applied", m.u_applied)
+      .str();
 }
 
 std::string describe(const ControlCommand& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .list("u", m.u).list("v", m.v).field("source", as_int(m.source)).list("backup_states", m.backup_states)
-      .list("backup_inputs", m.backup_inputs).str();
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .list("u", m.u)
+      .list("v", m.v)
+      .field("source", as_int(m.source))
+      .list("backup_states", m.backup_states)
+      .list("backup_inputs", m.backup_inputs)
+      .str();
 }
 
 std::string describe(const TargetReference& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .list("r", m.r).field("requested_at_s", m.requested_at_s).str();
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .list("r", m.r)
+      .field("requested_at_s", m.requested_at_s)
+      .str();
 }
 
 std::string describe(const ObstacleMap& m) {
   Description out;
-  out.field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("version", static_cast<long long>(m.version))
-      .field("vehicle_radius", m.vehicle_radius).field("obstacles", static_cast<long long>(m.obstacles.size()))
-      .field("sensing_radius", m.sensing_radius).list("sensed_at", m.sensed_at);
+  out.field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("version", static_cast<long long>(m.version))
+      .field("vehicle_radius", m.vehicle_radius)
+      .field("obstacles", static_cast<long long>(m.obstacles.size()))
+      .field("sensing_radius", m.sensing_radius)
+      .list("sensed_at", m.sensed_at);
   for (const auto& o : m.obstacles) {
-    out.field("id", static_cast<long long>(o.id)).field("kind", as_int(o.kind)).list("center", o.center)
-        .field("radius", o.radius).list("extent", o.extent).list("orientation", o.orientation);
+    out.field("id", static_cast<long long>(o.id))
+        .field("kind", as_int(o.kind))
+        .list("center", o.center)
+        .field("radius", o.radius)
+        .list("extent", o.extent)
+        .list("orientation", o.orientation);
     for (const auto& v : o.vertices) out.list("vertex", v);
   }
   return out.str();
 }
 
 std::string describe(const NmpcRequest& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .field("map_version", static_cast<long long>(m.map_version)).field("horizon", static_cast<long long>(m.horizon))
-      .field("state_dim", static_cast<long long>(m.state_dim)).field("input_dim", static_cast<long long>(m.input_dim))
-      .list("x", m.x).list("v", m.v).list("warm_states", m.warm_states).list("warm_inputs", m.warm_inputs)
-      .field("deadline_s", m.deadline_s).str();
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .field("map_version", static_cast<long long>(m.map_version))
+      .field("horizon", static_cast<long long>(m.horizon))
+      .field("state_dim", static_cast<long long>(m.state_dim))
+      .field("input_dim", static_cast<long long>(m.input_dim))
+      .list("x", m.x)
+      .list("v", m.v)
+      .list("warm_states", m.warm_states)
+      .list("warm_inputs", m.warm_inputs)
+      .field("deadline_s", m.deadline_s)
+      .str();
 }
 
 std::string describe(const NmpcSolution& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .field("status", as_int(m.status)).field("solved", as_int(m.solved)).field("reason", m.reason)
-      .field("map_version", static_cast<long long>(m.map_version)).field("horizon", static_cast<long long>(m.horizon))
-      .field("state_dim", static_cast<long long>(m.state_dim)).field("input_dim", static_cast<long long>(m.input_dim))
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .field("status", as_int(m.status))
+      .field("solved", as_int(m.solved))
+      .field("reason", m.reason)
+      .field("map_version", static_cast<long long>(m.map_version))
+      .field("horizon", static_cast<long long>(m.horizon))
+      .field("state_dim", static_cast<long long>(m.state_dim))
+      .field("input_dim", static_cast<long long>(m.input_dim))
       .field("sqp_iterations", static_cast<long long>(m.sqp_iterations))
-      .field("qp_iterations", static_cast<long long>(m.qp_iterations)).field("solve_time_s", m.solve_time_s)
-      .field("kkt_residual", m.kkt_residual).list("states", m.states).list("inputs", m.inputs).str();
+      .field("qp_iterations", static_cast<long long>(m.qp_iterations))
+      .field("solve_time_s", m.solve_time_s)
+      .field("kkt_residual", m.kkt_residual)
+      .list("states", m.states)
+      .list("inputs", m.inputs)
+      .str();
 }
 
 std::string describe(const GovernorStatus& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .list("v", m.v).list("r", m.r).field("kappa", m.kappa).dsm("dsm", m.dsm).dsm("dsm_candidate", m.dsm_candidate)
-      .field("candidate_evaluated", as_int(m.candidate_evaluated)).field("decision", as_int(m.decision))
-      .field("reason", m.reason).field("source", as_int(m.source))
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .list("v", m.v)
+      .list("r", m.r)
+      .field("kappa", m.kappa)
+      .dsm("dsm", m.dsm)
+      .dsm("dsm_candidate", m.dsm_candidate)
+      .field("candidate_evaluated", as_int(m.candidate_evaluated))
+      .field("decision", as_int(m.decision))
+      .field("reason", m.reason)
+      .field("source", as_int(m.source))
       .field("static_iterations", static_cast<long long>(m.static_iterations))
-      .field("sqp_iterations", static_cast<long long>(m.sqp_iterations)).field("governor_time_s", m.governor_time_s)
-      .field("nmpc_time_s", m.nmpc_time_s).field("transport_time_s", m.transport_time_s)
-      .field("total_time_s", m.total_time_s).str();
+      .field("sqp_iterations", static_cast<long long>(m.sqp_iterations))
+      .field("governor_time_s", m.governor_time_s)
+      .field("nmpc_time_s", m.nmpc_time_s)
+      .field("transport_time_s", m.transport_time_s)
+      .field("total_time_s", m.total_time_s)
+      .str();
 }
 
 std::string describe(const SafetyStatus& m) {
-  return Description().field("vehicle_id", m.vehicle_id).field("run_id", static_cast<long long>(m.run_id)).field("seq", static_cast<long long>(m.seq))
-      .field("sim_time_s", m.sim_time_s).field("min_clearance_m", m.min_clearance_m)
+  return Description()
+      .field("vehicle_id", m.vehicle_id)
+      .field("run_id", static_cast<long long>(m.run_id))
+      .field("seq", static_cast<long long>(m.seq))
+      .field("sim_time_s", m.sim_time_s)
+      .field("min_clearance_m", m.min_clearance_m)
       .field("nearest_obstacle", static_cast<long long>(m.nearest_obstacle))
       .field("clearance_violated", as_int(m.clearance_violated))
       .field("state_bound_violated", as_int(m.state_bound_violated))
-      .field("input_bound_violated", as_int(m.input_bound_violated)).str();
+      .field("input_bound_violated", as_int(m.input_bound_violated))
+      .str();
 }
 
 }  // namespace fg::dds::testing

@@ -3,11 +3,11 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <sys/wait.h>
-#include <thread>
 #include <time.h>
 #include <unistd.h>
+#include <chrono>
+#include <thread>
 
 namespace fg::fgctl {
 namespace {
@@ -17,7 +17,7 @@ TEST(ReadCpuUse, CountsTheCpuTimeAndTheContextSwitchesOfThisProcess) {
   ASSERT_TRUE(before.has_value());
   volatile double sink = 0.0;
   for (int i = 0; i < 20'000'000; ++i) sink = sink + 1e-9 * i;  // on a CPU
-  std::this_thread::sleep_for(std::chrono::milliseconds(5));   // a voluntary switch
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));    // a voluntary switch
   const auto after = read_cpu_use(getpid());
   ASSERT_TRUE(after.has_value());
   EXPECT_GT(after->on_cpu_ns, before->on_cpu_ns);

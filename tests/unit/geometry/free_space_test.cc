@@ -22,16 +22,17 @@ TEST(SupportPoint, IsTheFarthestPointAlongTheDirection) {
   EXPECT_NEAR(e.x() * e.x() / 4 + e.y() * e.y(), 1.0, 1e-12);
   EXPECT_NEAR((e.x() / 4) / e.y(), 1.0, 1e-12);  // the gradient (x/a², y/b²) is parallel to (1, 1)
   const auto polygon = ObstacleSpec::convex_polygon({{0, 0}, {2, 0}, {1, 3}});
-  EXPECT_LT((support_point(polygon, {0, 1, 0}) - Eigen::Vector3d(1, 3, 0)).norm(), 1e-12) << support_point(polygon, {0, 1, 0});
+  EXPECT_LT((support_point(polygon, {0, 1, 0}) - Eigen::Vector3d(1, 3, 0)).norm(), 1e-12)
+      << support_point(polygon, {0, 1, 0});
   EXPECT_NEAR(bounding_radius(ObstacleSpec::rectangle({0, 0}, {2, 1}, 0.3)), std::hypot(1.0, 0.5), 1e-12);
 }
 
 TEST(GapBetween, MatchesTheClosedFormAndIsZeroOrLessWhenTheyOverlap) {
   ObstacleMap map(0.375);
   map.add(ObstacleSpec::circle({0, 0}, 1.0));
-  map.add(ObstacleSpec::circle({3, 0}, 1.0));                      // 1 m apart
-  map.add(ObstacleSpec::rectangle({0, 2.5}, {1.0, 1.0}, 0.0));     // 1.5 − 1 = 1 m above the first, corner-free face
-  map.add(ObstacleSpec::rectangle({3, 1.2}, {1.0, 0.6}, 0.0));     // overlaps the second
+  map.add(ObstacleSpec::circle({3, 0}, 1.0));                   // 1 m apart
+  map.add(ObstacleSpec::rectangle({0, 2.5}, {1.0, 1.0}, 0.0));  // 1.5 − 1 = 1 m above the first, corner-free face
+  map.add(ObstacleSpec::rectangle({3, 1.2}, {1.0, 0.6}, 0.0));  // overlaps the second
   EXPECT_NEAR(gap_between(map, 0, 1), 1.0, 1e-5);
   EXPECT_NEAR(gap_between(map, 0, 2), 1.0, 1e-5);
   EXPECT_LE(gap_between(map, 1, 3), 1e-6);

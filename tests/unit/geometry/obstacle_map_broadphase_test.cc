@@ -34,14 +34,20 @@ class RandomMap {
     for (int k = 0; k < count; ++k) {
       switch (k % 5) {
         case 0:
-        case 1: points.emplace_back(uniform(-0.2, 1.2) * side_, uniform(-0.2, 1.2) * side_, 0.0); break;
+        case 1:
+          points.emplace_back(uniform(-0.2, 1.2) * side_, uniform(-0.2, 1.2) * side_, 0.0);
+          break;
         case 2: {  // inside (or near the middle of) an obstacle
           const ObstacleSpec& s = map_.spec(k % map_.size());
           points.push_back(s.center + Vec3(uniform(-0.1, 0.1), uniform(-0.1, 0.1), 0.0));
           break;
         }
-        case 3: points.emplace_back(uniform(-10.0, 10.0) * side_, uniform(-10.0, 10.0) * side_, 0.0); break;
-        default: points.emplace_back(uniform(0.0, 1.0) * side_, uniform(0.0, 1.0) * side_, uniform(-1.0, 1.0)); break;
+        case 3:
+          points.emplace_back(uniform(-10.0, 10.0) * side_, uniform(-10.0, 10.0) * side_, 0.0);
+          break;
+        default:
+          points.emplace_back(uniform(0.0, 1.0) * side_, uniform(0.0, 1.0) * side_, uniform(-1.0, 1.0));
+          break;
       }
     }
     return points;
@@ -54,9 +60,12 @@ class RandomMap {
     const Vec2 c(uniform(0.0, side_), uniform(0.0, side_));
     const double angle = uniform(-kPi, kPi);
     switch (i % 6) {
-      case 0: return ObstacleSpec::circle(c, uniform(0.1, 1.0));
-      case 1: return ObstacleSpec::ellipse(c, {uniform(0.1, 1.0), uniform(0.1, 1.0)}, angle);
-      case 2: return ObstacleSpec::rectangle(c, {uniform(0.2, 2.0), uniform(0.2, 2.0)}, angle);
+      case 0:
+        return ObstacleSpec::circle(c, uniform(0.1, 1.0));
+      case 1:
+        return ObstacleSpec::ellipse(c, {uniform(0.1, 1.0), uniform(0.1, 1.0)}, angle);
+      case 2:
+        return ObstacleSpec::rectangle(c, {uniform(0.2, 2.0), uniform(0.2, 2.0)}, angle);
       case 3: {  // jittered angles on an ellipse: strictly convex
         const int n = 3 + i % 6;
         const Vec2 radii(uniform(0.2, 1.0), uniform(0.2, 1.0));
@@ -115,8 +124,9 @@ void expect_agrees_with_brute_force(const ObstacleMap& map, const std::vector<Ve
       }
       EXPECT_EQ(got, expected) << "cutoff " << cutoff;
       EXPECT_EQ(got.size(), found.size()) << "an obstacle reported twice";
-      EXPECT_TRUE(std::is_sorted(found.begin(), found.end(),
-                                 [](const DistanceQuery& a, const DistanceQuery& b) { return a.distance < b.distance; }));
+      EXPECT_TRUE(std::is_sorted(found.begin(), found.end(), [](const DistanceQuery& a, const DistanceQuery& b) {
+        return a.distance < b.distance;
+      }));
     }
   }
   EXPECT_GT(inside, 0);  // some points had the vehicle's centre inside an obstacle

@@ -21,9 +21,7 @@ using SignedDistance2d = std::function<double(const Vec2&)>;  // of a point to t
 
 Vec3 in_plane(const Vec2& p) { return {p.x(), p.y(), 0.0}; }
 
-Vec2 to_local(const Vec2& p, const Vec2& center, double angle) {
-  return Eigen::Rotation2Dd(-angle) * (p - center);
-}
+Vec2 to_local(const Vec2& p, const Vec2& center, double angle) { return Eigen::Rotation2Dd(-angle) * (p - center); }
 
 double circle_sd(const Vec2& p, const Vec2& c, double r) { return (p - c).norm() - r; }
 
@@ -57,10 +55,8 @@ double ellipse_sd(const Vec2& p, const Vec2& c, const Vec2& ab, double angle) {
   double lo = best - spacing, hi = best + spacing;
   for (int k = 0; k < 100; ++k) {
     const double m1 = lo + (hi - lo) / 3.0, m2 = hi - (hi - lo) / 3.0;
-    if (distance_at(m1) < distance_at(m2))
-      hi = m2;
-    else
-      lo = m1;
+    if (distance_at(m1) < distance_at(m2)) hi = m2;
+    else lo = m1;
   }
   const bool inside = (q.cwiseQuotient(ab)).squaredNorm() < 1.0;
   return inside ? -distance_at(lo) : distance_at(lo);
@@ -71,8 +67,8 @@ struct Primitive {
   ObstacleSpec spec;
   SignedDistance2d sd;
   Vec2 center;
-  double size;              // a typical radius, to place test points
-  double tolerance;  // of distances and nearest points (GJK on a curved surface converges, not ends)
+  double size;        // a typical radius, to place test points
+  double tolerance;   // of distances and nearest points (GJK on a curved surface converges, not ends)
   bool exact_inside;  // false: FCL's MPR depth (ellipsoid), checked as a conservative bound
 };
 
@@ -83,12 +79,11 @@ std::vector<Primitive> primitives() {
   const double angle = 0.6;
   const std::vector<Vec2> pentagon = {{0.0, 0.0}, {1.5, -0.3}, {2.2, 0.8}, {1.2, 1.9}, {-0.4, 1.2}};
   return {
-      {"circle", ObstacleSpec::circle(c, 0.8), [=](const Vec2& p) { return circle_sd(p, c, 0.8); }, c, 0.8, 1e-9,
-       true},
+      {"circle", ObstacleSpec::circle(c, 0.8), [=](const Vec2& p) { return circle_sd(p, c, 0.8); }, c, 0.8, 1e-9, true},
       {"ellipse", ObstacleSpec::ellipse(c, ab, angle), [=](const Vec2& p) { return ellipse_sd(p, c, ab, angle); }, c,
        0.85, 1e-7, false},
-      {"rectangle", ObstacleSpec::rectangle(c, wh, angle),
-       [=](const Vec2& p) { return rectangle_sd(p, c, wh, angle); }, c, 0.85, 1e-9, true},
+      {"rectangle", ObstacleSpec::rectangle(c, wh, angle), [=](const Vec2& p) { return rectangle_sd(p, c, wh, angle); },
+       c, 0.85, 1e-9, true},
       {"polygon", ObstacleSpec::convex_polygon(pentagon), [=](const Vec2& p) { return polygon_sd(p, pentagon); },
        Vec2(0.9, 0.7), 1.0, 1e-9, true},
   };
@@ -279,11 +274,13 @@ TEST(ObstacleMapDistance, PolytopeHullOfRandomCloud) {
   for (int cloud = 0; cloud < 5; ++cloud) {
     ObstacleSpec spec;
     spec.kind = ShapeKind::kConvexPolytope;
-    for (int k = 0; k < 30; ++k) spec.vertices.push_back(Vec3(normal(rng), normal(rng), normal(rng)) + Vec3(1.0, 2.0, 3.0));
+    for (int k = 0; k < 30; ++k)
+      spec.vertices.push_back(Vec3(normal(rng), normal(rng), normal(rng)) + Vec3(1.0, 2.0, 3.0));
     ObstacleMap map(0.1);
     map.add(spec);
     for (int k = 0; k < 50; ++k) {
-      const Vec3 p = Vec3(1.0, 2.0, 3.0) + (4.0 + normal(rng)) * Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+      const Vec3 p =
+          Vec3(1.0, 2.0, 3.0) + (4.0 + normal(rng)) * Vec3(normal(rng), normal(rng), normal(rng)).normalized();
       const DistanceQuery q = map.distance(0, p);
       double support = -1e300;
       for (const Vec3& v : spec.vertices) support = std::max(support, q.gradient.dot(v));

@@ -83,8 +83,7 @@ TEST(ObstacleSpec, ValidateRejectsBadPolygons) {
   expect_invalid(ObstacleSpec::convex_polygon({{0.0, 0.0}, {0.5, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}),
                  "not strictly convex");
   // Repeated vertex.
-  expect_invalid(ObstacleSpec::convex_polygon({{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}}),
-                 "not strictly convex");
+  expect_invalid(ObstacleSpec::convex_polygon({{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}}), "not strictly convex");
   // A pentagram: every turn has the same sign, but it winds twice.
   std::vector<Vec2> star;
   for (int k = 0; k < 5; ++k) star.emplace_back(std::cos(k * 4.0 * kPi / 5.0), std::sin(k * 4.0 * kPi / 5.0));
@@ -104,8 +103,7 @@ TEST(ObstacleSpec, ValidateRejectsBad3dPolytopes) {
   expect_invalid(few, "at least 4");
   ObstacleSpec many = flat;
   many.vertices.clear();
-  for (int k = 0; k <= kMaxPolytopeVertices; ++k)
-    many.vertices.emplace_back(std::cos(k), std::sin(k), 0.01 * k + 1.0);
+  for (int k = 0; k <= kMaxPolytopeVertices; ++k) many.vertices.emplace_back(std::cos(k), std::sin(k), 0.01 * k + 1.0);
   expect_invalid(many, "at most");
 }
 

@@ -26,7 +26,7 @@ struct FakeSolver {
   std::optional<dds::NmpcSolution> held;
   std::chrono::milliseconds answer_after{0};
   bool hold_next = false;
-  bool silent = false;      // answers nothing (a frozen solver, or one that died before answering)
+  bool silent = false;  // answers nothing (a frozen solver, or one that died before answering)
   bool vendor_says_alive = false;
   int matched = 1;          // solution writers matched
   int unmatched_looks = 0;  // the next status() calls that report none matched, whatever `matched` says
@@ -150,7 +150,7 @@ TEST_F(DdsNmpcClientTest, ASolverMatchingAfterALossIsWaitedFor) {
   solver_.silent = true;
   EXPECT_EQ(with_grace_.solve(request(1, 5000ms)).reason, "the NMPC service went away (liveliness lost)");
   solver_.silent = false;
-  solver_.matched = 2;                 // the restarted one, beside the lost one not yet unmatched
+  solver_.matched = 2;  // the restarted one, beside the lost one not yet unmatched
   solver_.answer_after = 20ms;
   EXPECT_EQ(with_grace_.solve(request(2, 5000ms)).reason, "did not converge");
   EXPECT_EQ(with_grace_.counters().solver_not_alive, 1u);

@@ -20,8 +20,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
-using test_support::Topic;
 using test_support::reader_of;
+using test_support::Topic;
 using test_support::writer_of;
 
 // Which participant wrote what ("" not of this run).

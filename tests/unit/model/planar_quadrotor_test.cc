@@ -41,13 +41,14 @@ TEST(PlanarQuadrotor, JacobiansMatchCentralFiniteDifferences) {
 TEST(PlanarQuadrotor, EquilibriaAreFixedPointsAndInvertible) {
   const PlanarQuadrotor plant;
   const Model model(plant, 0.05, 1);
-  for (const auto& v : {PlanarQuadrotor::Reference(0, 0), PlanarQuadrotor::Reference(9, -3.5), PlanarQuadrotor::Reference(-1, 7)}) {
+  for (const auto& v :
+       {PlanarQuadrotor::Reference(0, 0), PlanarQuadrotor::Reference(9, -3.5), PlanarQuadrotor::Reference(-1, 7)}) {
     const auto x = plant.equilibrium_state(v);
     const auto u = plant.equilibrium_input(v);
     EXPECT_LT(plant.derivative<double>(x, u).norm(), 1e-12);  // (3): f(x̄_v, ū_v) = x̄_v
     EXPECT_LT((model.step(x, u) - x).norm(), 1e-12);
-    EXPECT_EQ(plant.reference_of_state(x), v);                 // m_x⁻¹(m_x(v)) = v
-    EXPECT_EQ(plant.equilibrium_output(v), v);                 // m_z(v) = position
+    EXPECT_EQ(plant.reference_of_state(x), v);  // m_x⁻¹(m_x(v)) = v
+    EXPECT_EQ(plant.equilibrium_output(v), v);  // m_z(v) = position
     EXPECT_DOUBLE_EQ(u(0), 2.0 * 9.81);
     EXPECT_DOUBLE_EQ(u(1), 0.0);
   }

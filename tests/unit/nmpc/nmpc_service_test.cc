@@ -39,7 +39,9 @@ class NmpcServiceTest : public ::testing::Test {
     m.vehicle_id = "uav0";
     m.version = version;
     m.vehicle_radius = scenario_.vehicle.collision_radius;
-    for (int i = 0; i < obstacles; ++i) m.obstacles.push_back(to_message(scenario_.obstacles[static_cast<std::size_t>(i)], static_cast<std::uint32_t>(i)));
+    for (int i = 0; i < obstacles; ++i)
+      m.obstacles.push_back(
+          to_message(scenario_.obstacles[static_cast<std::size_t>(i)], static_cast<std::uint32_t>(i)));
     return m;
   }
   // Hover at the start toward a reference 0.5 m to the side: a warm start the SQP solves.
@@ -67,7 +69,8 @@ class NmpcServiceTest : public ::testing::Test {
   std::vector<dds::NmpcSolution> answers() { return solutions_topic_.written_so_far(); }
   // The main thread's part until an answer is written (at most 3 s).
   std::vector<dds::NmpcSolution> answers_once_expired() {
-    for (const auto until = std::chrono::steady_clock::now() + 3s; answers().empty() && std::chrono::steady_clock::now() < until;)
+    for (const auto until = std::chrono::steady_clock::now() + 3s;
+         answers().empty() && std::chrono::steady_clock::now() < until;)
       service_.serve_expired();
     return answers();
   }

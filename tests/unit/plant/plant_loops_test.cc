@@ -123,7 +123,8 @@ TEST_F(PlantLoops, LockstepAsksAgainThenFliesTheFailsafeWhenNoCommandComes) {
   ASSERT_EQ(inputs().size(), 3u);
   EXPECT_TRUE(failsafe_.on());
   const auto states = published();
-  EXPECT_GE(std::count(states.begin(), states.end(), 1), 3) << "state 1 was not written again while its command was awaited";
+  EXPECT_GE(std::count(states.begin(), states.end(), 1), 3)
+      << "state 1 was not written again while its command was awaited";
 }
 
 TEST_F(PlantLoops, LockstepEndsInFailureWhenTheStateIsNoLongerFinite) {
@@ -175,13 +176,15 @@ TEST_F(PlantLoops, RealtimeWaitsForTheFirstCommandAskingAgain) {
 }
 
 TEST(SimulatedPlant, StepsTheScaledVehicleAndPublishesItsState) {
-  const auto scenario = config::load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto");
+  const auto scenario =
+      config::load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto");
   SimulatedPlant nominal(scenario, {});
   SimulatedPlant heavy(scenario, {2.0, 0.0, 1});
   ASSERT_TRUE(nominal.step(nominal.hover()));
   ASSERT_TRUE(heavy.step(nominal.hover()));
   EXPECT_LT((nominal.x() - scenario.initial_state).norm(), 1e-9) << "the hover input does not hover";
-  EXPECT_LT(heavy.x()(1), scenario.initial_state(1)) << "a vehicle twice as heavy does not sink under the nominal hover";
+  EXPECT_LT(heavy.x()(1), scenario.initial_state(1))
+      << "a vehicle twice as heavy does not sink under the nominal hover";
   const dds::PlantState m = nominal.state_message("uav0", 1);
   EXPECT_EQ(m.seq, 1);
   EXPECT_DOUBLE_EQ(m.sim_time_s, scenario.governor.sample_time);

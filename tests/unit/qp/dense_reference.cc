@@ -30,8 +30,8 @@ double kkt_residual(const DenseQp& qp, const Eigen::VectorXd& z, const Eigen::Ve
   const Eigen::VectorXd Cz = qp.C * z;
   const Eigen::VectorXd row = Cz - qp.d;
   const double objective = 0.5 * z.dot(Hz) + qp.g.dot(z);
-  const double stationarity = inf_norm(Hz + qp.g + Aty + Ctl) /
-                              (1.0 + std::max({inf_norm(qp.g), inf_norm(Hz), inf_norm(Aty), inf_norm(Ctl)}));
+  const double stationarity =
+      inf_norm(Hz + qp.g + Aty + Ctl) / (1.0 + std::max({inf_norm(qp.g), inf_norm(Hz), inf_norm(Aty), inf_norm(Ctl)}));
   const double equality = inf_norm(Az - qp.beq) / (1.0 + std::max(inf_norm(qp.beq), inf_norm(Az)));
   const double inequality =
       std::max(0.0, row.size() > 0 ? row.maxCoeff() : 0.0) / (1.0 + std::max(inf_norm(qp.d), inf_norm(Cz)));

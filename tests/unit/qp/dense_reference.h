@@ -30,12 +30,12 @@ struct DenseQp {
 };
 
 struct DenseResult {
-  bool converged = false;     // the returned point meets the KKT conditions to `tolerance`
-  int iterations = 0;         // interior-point iterations
-  int active_set_changes = 0; // rows added or dropped by the polish
-  Eigen::VectorXd z, y, lam;  // solution, equality and inequality multipliers
+  bool converged = false;      // the returned point meets the KKT conditions to `tolerance`
+  int iterations = 0;          // interior-point iterations
+  int active_set_changes = 0;  // rows added or dropped by the polish
+  Eigen::VectorXd z, y, lam;   // solution, equality and inequality multipliers
   double objective = 0.0;
-  double kkt = 0.0;           // largest relative KKT residual of (z, y, lam)
+  double kkt = 0.0;  // largest relative KKT residual of (z, y, lam)
 };
 
 DenseResult solve_dense(const DenseQp& qp, double tolerance = 1e-12, int max_iterations = 200);

@@ -97,8 +97,8 @@ int claims_active_bounds(Kind kind) {
 int claims_positive_slacks(Kind kind) { return kind == Kind::kFree || kind == Kind::kBounds ? 0 : 1; }
 
 // The acceptance line's numbers.
-constexpr double kKktTolerance = 1e-8;       // relative KKT residual at return
-constexpr double kMatchTolerance = 1e-6;     // solution against the dense reference, relative
+constexpr double kKktTolerance = 1e-8;         // relative KKT residual at return
+constexpr double kMatchTolerance = 1e-6;       // solution against the dense reference, relative
 constexpr double kReferenceTolerance = 1e-12;  // KKT residual of the polished dense reference
 
 // Solves p with the structured solver (cold start, default settings: 25 iterations at most) and
@@ -162,7 +162,8 @@ TEST_P(RandomQp, MeetsKktAndMatchesDenseReference) {
     const auto k = static_cast<std::size_t>(i);
     positive_slacks += static_cast<int>((sol.s[k].array() > 1e-6).count());
     if (i < c.horizon) {
-      active_bounds += static_cast<int>((sol.lam_lb[k].array() > 1e-6).count() + (sol.lam_ub[k].array() > 1e-6).count());
+      active_bounds +=
+          static_cast<int>((sol.lam_lb[k].array() > 1e-6).count() + (sol.lam_ub[k].array() > 1e-6).count());
     }
   }
   if (claims_active_bounds(c.kind) == 1) {
@@ -190,8 +191,8 @@ std::vector<Case> cases() {
 
 INSTANTIATE_TEST_SUITE_P(Horizons, RandomQp, ::testing::ValuesIn(cases()),
                          [](const ::testing::TestParamInfo<Case>& param_info) {
-                           return "N" + std::to_string(param_info.param.horizon) + "_" + kind_name(param_info.param.kind) + "_seed" +
-                                  std::to_string(param_info.param.seed);
+                           return "N" + std::to_string(param_info.param.horizon) + "_" +
+                                  kind_name(param_info.param.kind) + "_seed" + std::to_string(param_info.param.seed);
                          });
 
 // A terminal row against the reachable set of x_N (with_terminal_row) that misses it by `gap`: the QP

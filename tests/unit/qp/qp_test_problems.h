@@ -17,14 +17,14 @@ namespace fg::control::qp::testing {
 
 struct RandomQpOptions {
   int horizon = 10;
-  int soft_rows = 4;           // every stage, terminal included
-  int hard_rows = 0;           // every stage i < N (feasible by construction)
+  int soft_rows = 4;                                       // every stage, terminal included
+  int hard_rows = 0;                                       // every stage i < N (feasible by construction)
   double bound = std::numeric_limits<double>::infinity();  // |u| <~ bound
-  bool some_infinite_bounds = false;  // one side of some inputs unbounded
-  bool active_soft = true;     // row offsets that make slacks > 0 at the optimum
-  bool soft_on_u = true;       // L != 0
+  bool some_infinite_bounds = false;                       // one side of some inputs unbounded
+  bool active_soft = true;                                 // row offsets that make slacks > 0 at the optimum
+  bool soft_on_u = true;                                   // L != 0
   bool linear_slack_cost = true;
-  bool singular_Q = false;     // Q with zero rows/columns (zero diagonal entries)
+  bool singular_Q = false;  // Q with zero rows/columns (zero diagonal entries)
 };
 
 template <int NX, int NU>
@@ -40,8 +40,7 @@ Problem<NX, NU> random_qp(unsigned seed, const RandomQpOptions& o) {
     return m;
   };
   const int n = o.horizon;
-  Problem<NX, NU> p(Dimensions{std::vector<int>(static_cast<std::size_t>(n) + 1, o.soft_rows),
-                               [&] {
+  Problem<NX, NU> p(Dimensions{std::vector<int>(static_cast<std::size_t>(n) + 1, o.soft_rows), [&] {
                                  std::vector<int> h(static_cast<std::size_t>(n) + 1, o.hard_rows);
                                  h.back() = 0;
                                  return h;

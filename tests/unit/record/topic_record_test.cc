@@ -53,7 +53,7 @@ dds::PlantState plant_state(Distinct& d) {
   m.seq = 41;
   m.sim_time_s = d.next();
   m.x = d.vector(6);
-  m.x.push_back(-0.0);     // sign of zero and a denormal must survive bit for bit
+  m.x.push_back(-0.0);  // sign of zero and a denormal must survive bit for bit
   m.x.push_back(5e-324);
   m.u_applied = d.vector(2);
   return m;
@@ -203,7 +203,9 @@ std::uint64_t bits(double value) {
   return b;
 }
 template <class T>
-T same(const T& value) { return value; }
+T same(const T& value) {
+  return value;
+}
 std::uint64_t same(double value) { return bits(value); }
 std::vector<std::uint64_t> same(const std::vector<double>& values) {
   std::vector<std::uint64_t> b;
@@ -423,8 +425,9 @@ void expect_record_error(Action action, const std::vector<std::string>& parts) {
     action();
     ADD_FAILURE() << "no RecordError";
   } catch (const RecordError& error) {
-    for (const auto& part : parts) EXPECT_NE(std::string(error.what()).find(part), std::string::npos)
-        << "'" << error.what() << "' does not mention '" << part << "'";
+    for (const auto& part : parts)
+      EXPECT_NE(std::string(error.what()).find(part), std::string::npos)
+          << "'" << error.what() << "' does not mention '" << part << "'";
   }
 }
 
@@ -491,8 +494,8 @@ TEST_F(topic_record, EveryTypeRoundTripsExactlyThroughAFile) {
   EXPECT_EQ(reader.samples_read(), 8u);
 
   const std::vector<std::string> topics = {
-      dds::topics::kPlantState, dds::topics::kControlCommand, dds::topics::kTarget, dds::topics::kObstacles,
-      dds::topics::kNmpcRequest, dds::topics::kNmpcSolution, dds::topics::kGovernorStatus, dds::topics::kSafety};
+      dds::topics::kPlantState,  dds::topics::kControlCommand, dds::topics::kTarget,         dds::topics::kObstacles,
+      dds::topics::kNmpcRequest, dds::topics::kNmpcSolution,   dds::topics::kGovernorStatus, dds::topics::kSafety};
   for (std::size_t i = 0; i < samples.size(); ++i) {
     EXPECT_EQ(samples[i].topic(), topics[i]);
     EXPECT_EQ(samples[i].receive_time_ns(), static_cast<std::int64_t>(101 + i));
@@ -532,13 +535,13 @@ TEST_F(topic_record, EveryTypeRoundTripsExactlyThroughAFile) {
 TEST_F(topic_record, EveryRecordFieldIsFilledFromTheStruct) {
   Distinct d;
   const std::vector<Sample> samples = {
-      make_sample(plant_state(d), "t", 1, 1, "w"),     make_sample(control_command(d), "t", 1, 1, "w"),
+      make_sample(plant_state(d), "t", 1, 1, "w"),      make_sample(control_command(d), "t", 1, 1, "w"),
       make_sample(target_reference(d), "t", 1, 1, "w"), make_sample(obstacle_map(d), "t", 1, 1, "w"),
-      make_sample(nmpc_request(d), "t", 1, 1, "w"),    make_sample(nmpc_solution(d), "t", 1, 1, "w"),
-      make_sample(governor_status(d), "t", 1, 1, "w"), make_sample(safety_status(d), "t", 1, 1, "w")};
+      make_sample(nmpc_request(d), "t", 1, 1, "w"),     make_sample(nmpc_solution(d), "t", 1, 1, "w"),
+      make_sample(governor_status(d), "t", 1, 1, "w"),  make_sample(safety_status(d), "t", 1, 1, "w")};
   for (const auto& sample : samples) {
-    const auto* field = sample.GetReflection()->GetOneofFieldDescriptor(
-        sample, Sample::descriptor()->FindOneofByName("payload"));
+    const auto* field =
+        sample.GetReflection()->GetOneofFieldDescriptor(sample, Sample::descriptor()->FindOneofByName("payload"));
     ASSERT_NE(field, nullptr);
     expect_all_fields_set(sample.GetReflection()->GetMessage(sample, field), field->name());
   }
@@ -769,8 +772,7 @@ TEST_F(topic_record, WriterRefusesBadSamplesAndAppendsAfterClose) {
   Distinct d;
   expect_record_error([&] { writer.append(plant_state(d), "", 1, 1, "plant"); }, {"without a topic"});
   writer.close();
-  expect_record_error([&] { writer.append(plant_state(d), dds::topics::kPlantState, 1, 1, "plant"); },
-                      {"closed"});
+  expect_record_error([&] { writer.append(plant_state(d), dds::topics::kPlantState, 1, 1, "plant"); }, {"closed"});
   EXPECT_EQ(writer.total(), 0u);
 }
 

@@ -2,8 +2,8 @@
 // backup (lines 31-34 with v held), then the PSC (29) toward its v. Checked against FgNmpc itself:
 // a plant flying the backup after the governor stops applies exactly what the governor's own
 // fallback would have, and stays clear of every obstacle.
-#include "common/control/fg_nmpc.h"
 #include "services/common/plant_inputs.h"
+#include "common/control/fg_nmpc.h"
 #include "tests/unit/control/fig3_world.h"
 
 #include <gtest/gtest.h>
@@ -59,14 +59,16 @@ TEST_F(PlantInputs, TheBackupIsWhatTheGovernorsOwnFallbackWouldApply) {
   failsafe.commanded(last);
   // The governor's fallback with no NMPC answer from kLost on (lines 31-34, v held): its input from
   // the backup, which it then shifts by POSS (16)-(17).
-  Trajectory backup = unflatten(last.backup_states, last.backup_inputs, static_cast<int>(last.backup_inputs.size() / 2));
+  Trajectory backup =
+      unflatten(last.backup_states, last.backup_inputs, static_cast<int>(last.backup_inputs.size() / 2));
   const Model::Reference v = plant_.reference_from_position(Eigen::Vector3d(last.v[0], last.v[1], last.v[2]));
   double min_clearance = 1e9;
   for (int k = kLost; k < kLost + kAfter; ++k) {
     const Model::Input fallback = (backup.inputs.front() + law_.gain() * (backup.states.front() - x_plant))
                                       .cwiseMax(plant_.input_lower())
                                       .cwiseMin(plant_.input_upper());
-    const Model::Input u = k == kLost ? failsafe.late(k, Model::Input::Zero()) : failsafe.input(k, Model::Input::Zero());
+    const Model::Input u =
+        k == kLost ? failsafe.late(k, Model::Input::Zero()) : failsafe.input(k, Model::Input::Zero());
     ASSERT_LT((u - fallback).norm(), 1e-9) << "step " << k;
     backup = control::poss(backup, law_, v);
     x_plant = model_.step(x_plant, u);

@@ -69,7 +69,8 @@ TEST(RunAssembler, OtherTopicsDoNotAdvanceTheSteps) {
 // The last step has no next state to say what the plant applied: its command is the one the
 // governor's participant wrote (the writer of the step's status), not the first recorded.
 TEST(RunAssembler, TheLastStepsCommandIsTheGovernorsNotTheFirstRecorded) {
-  const config::LoadedScenario scenario = config::load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto");
+  const config::LoadedScenario scenario =
+      config::load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto");
   const std::string governor = "bbbbbbbbbbbbbbbbbbbbbbbb", stranger = "cccccccccccccccccccccccc";
   RunAssembler run;
   dds::PlantState state;
