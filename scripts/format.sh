@@ -15,7 +15,7 @@ if ! command -v clang-format >/dev/null; then
   exit 2
 fi
 if [ -d .git ]; then
-  mapfile -t files < <(git ls-files '*.cc' '*.h')
+  mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cc' '*.h')
 else
   mapfile -t files < <(find common services tests bench -name '*.cc' -o -name '*.h' | sort)
 fi

@@ -6,6 +6,7 @@
 #include "common/dds/participant.h"
 #include "common/record/topic_record.h"
 #include "services/common/controllers.h"
+#include "services/common/mission.h"
 #include "services/common/run_assembly.h"
 #include "services/common/runtime.h"
 #include "services/fgctl/domain_claim.h"
@@ -483,21 +484,9 @@ int run_command(int argc, char** argv, int first) {
   // the latest whose time has come. In lockstep the whole mission goes out before anything starts
   // (latched, 16 deep, so the late-joining governor gets all of it) and every step sees its target
   // exactly as in `fgctl sim`; in real time each target is published when its time comes.
-  std::size_t next_target = 0;
-  auto publish_targets_until = [&](double t) {
-    while (next_target < scenario.targets.size() && scenario.targets[next_target].time <= t + 1e-9) {
-      const auto& target = scenario.targets[next_target];
-      dds::TargetReference m;
-      m.vehicle_id = vehicle;
-      m.seq = static_cast<std::int64_t>(next_target);
-      m.r = {target.r(0), target.r(1), 0.0};
-      m.requested_at_s = target.time;
-      target_writer->write(m);
-      ++next_target;
-    }
-  };
+  services::MissionPublisher mission(services::mission_targets(scenario, vehicle), *target_writer);
   const bool lockstep = d.mode == "lockstep";
-  publish_targets_until(lockstep ? std::numeric_limits<double>::infinity() : 0.0);
+  mission.publish_until(lockstep ? std::numeric_limits<double>::infinity() : 0.0);
 
   services::install_stop_handlers();
   const std::string bin = executable_dir();
@@ -571,7 +560,7 @@ int run_command(int argc, char** argv, int first) {
     const std::int64_t k = run.contiguous_steps();
     if (k >= 1 && !flight_cpu.begun()) flight_cpu.begin(k, children);
     if (k >= steps && flight_cpu.begun() && !flight_cpu.ended()) flight_cpu.end(k, children);
-    if (k >= 0) publish_targets_until(static_cast<double>(k) * ts);
+    if (k >= 0) mission.publish_until(static_cast<double>(k) * ts);
     injector.advance(static_cast<double>(std::max<std::int64_t>(k, 0)) * ts);
     if (k >= steps) stopped_because = "completed";
     else if (services::stop_requested()) stopped_because = "interrupted";

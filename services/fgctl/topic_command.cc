@@ -2,6 +2,7 @@
 
 #include "common/config/scenario.h"
 #include "common/record/topic_record.h"
+#include "services/common/mission.h"
 #include "services/common/runtime.h"
 #include "services/fgctl/inspect_participant.h"
 #include "services/fgctl/rate_window.h"
@@ -344,16 +345,10 @@ int publish_mission(const cli::Args& args) {
     throw cli::UsageError("fgctl topic pub: the scenario has " + std::to_string(scenario.targets.size()) +
                           " targets; the governor keeps " + std::to_string(services::kTargetHistoryDepth));
   }
-  std::vector<dds::TargetReference> targets;
-  for (std::size_t i = 0; i < scenario.targets.size(); ++i) {
-    dds::TargetReference t;
-    t.vehicle_id = args.has("vehicle") ? args.get("vehicle") : services::kDefaultVehicleId;
-    t.seq = static_cast<std::int64_t>(i);
-    t.r = {scenario.targets[i].r(0), scenario.targets[i].r(1), 0.0};
-    t.requested_at_s = scenario.targets[i].time;
-    if (args.has("run-id")) t.run_id = run_id_option(args);
-    targets.push_back(t);
-  }
+  std::vector<dds::TargetReference> targets =
+      services::mission_targets(scenario, args.has("vehicle") ? args.get("vehicle") : services::kDefaultVehicleId);
+  if (args.has("run-id"))
+    for (auto& t : targets) t.run_id = run_id_option(args);
   const auto participant = make_inspection_participant(args);
   return publish_targets(*participant, args, targets);
 }

@@ -4,3 +4,5 @@ fg_unit_test(plant_inputs_test SOURCES plant_inputs_test.cc LIBS fg_service_comm
 target_compile_definitions(plant_inputs_test PRIVATE FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 fg_unit_test(map_owner_test SOURCES map_owner_test.cc LIBS fg_service_common)
 fg_unit_test(writer_filter_test SOURCES writer_filter_test.cc LIBS fg_service_common)
+fg_unit_test(mission_test SOURCES mission_test.cc LIBS fg_service_common)
+target_compile_definitions(mission_test PRIVATE FG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
