@@ -1,7 +1,7 @@
 #pragma once
-// The controllers by name, one factory for `fgctl sim`/`run` and fg_governor: "fg-nmpc" (Algorithm
-// 1), "nmpc" (the NMPC alone, v = r, as an ungoverned NMPC) and "erg-psc" (the first column of
-// Table I, which asks no NMPC).
+// The controllers, named once, and one factory for `fgctl sim`/`run` and fg_governor: "fg-nmpc"
+// (Algorithm 1), "nmpc" (the NMPC alone, v = r, as an ungoverned NMPC) and "erg-psc" (the first
+// column of Table I, which asks no NMPC).
 #include "common/control/controller.h"
 #include "common/control/nmpc/nmpc_client.h"
 #include "common/control/tuning.h"
@@ -10,12 +10,24 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace fg::services {
 
-bool is_known_controller(const std::string& name);
-bool controller_uses_nmpc(const std::string& name);
+enum class ControllerKind {
+  kFgNmpc,  // "fg-nmpc": Algorithm 1
+  kNmpc,    // "nmpc": the NMPC alone, v = r
+  kErgPsc,  // "erg-psc": Table I's first column, which asks no NMPC
+};
+
+// The kind `name` names; nullopt for any other name.
+std::optional<ControllerKind> controller_kind(const std::string& name);
+// As controller_kind(); for any other name throws cli::UsageError "<command>: unknown controller
+// '<name>' (known: ...)".
+ControllerKind controller_option(const std::string& name, const std::string& command);
+const char* controller_name(ControllerKind kind);
+bool uses_nmpc(ControllerKind kind);
 // "fg-nmpc, nmpc, erg-psc": for messages.
 const char* known_controllers();
 
@@ -24,9 +36,9 @@ struct ControllerOptions {
   int degraded_after = 0;  // fg-nmpc: degraded mode after this many consecutive solver failures; 0: off
 };
 
-// The controller `name` over `map` (the vehicle's, kept up to date by the caller), asking `client`
-// (unused by erg-psc) with horizon `horizon`. Throws std::invalid_argument for an unknown name.
-std::unique_ptr<control::Controller<Model>> make_controller(const std::string& name, const ControlStack& stack,
+// The controller of `kind` over `map` (the vehicle's, kept up to date by the caller), asking
+// `client` (unused by erg-psc) with horizon `horizon`.
+std::unique_ptr<control::Controller<Model>> make_controller(ControllerKind kind, const ControlStack& stack,
                                                             const geometry::ObstacleMap& map,
                                                             const control::GovernorTuning& tuning,
                                                             control::nmpc::NmpcClient<Model>& client, int horizon,

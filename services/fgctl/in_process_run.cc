@@ -33,12 +33,12 @@ class ObservedNmpcClient final : public control::nmpc::NmpcClient<services::Mode
 InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::string& controller, int horizon,
                             const std::function<void(int k, int steps)>& progress, const SolveObserver& on_solve) {
   using services::Model;
-  if (!services::is_known_controller(controller))
+  const auto kind = services::controller_kind(controller);
+  if (!kind)
     throw std::invalid_argument("unknown controller '" + controller + "' (known: " + services::known_controllers() +
                                 ")");
-  if (services::controller_uses_nmpc(controller) && horizon < 1)
-    throw std::invalid_argument("NMPC horizon must be >= 1");
-  const int run_horizon = services::controller_uses_nmpc(controller) ? horizon : 0;
+  if (services::uses_nmpc(*kind) && horizon < 1) throw std::invalid_argument("NMPC horizon must be >= 1");
+  const int run_horizon = services::uses_nmpc(*kind) ? horizon : 0;
 
   const services::ControlStack stack(scenario, run_horizon);
   const geometry::ObstacleMap truth = scenario.make_map();
@@ -49,7 +49,7 @@ InProcessRun run_in_process(const config::LoadedScenario& scenario, const std::s
   control::nmpc::InProcessNmpcClient<Model> solver(stack.ocp, stack.sqp, known);
   ObservedNmpcClient client(solver, on_solve);
   const std::unique_ptr<control::Controller<Model>> law =
-      services::make_controller(controller, stack, known, scenario.governor, client, run_horizon);
+      services::make_controller(*kind, stack, known, scenario.governor, client, run_horizon);
 
   std::vector<control::TimedTarget> targets;
   for (const auto& t : scenario.targets) targets.push_back({t.time, stack.plant.reference_position(t.r)});

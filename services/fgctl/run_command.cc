@@ -285,9 +285,7 @@ int run_command(int argc, char** argv, int first) {
   if (!args.has("scenario")) throw cli::UsageError("fgctl run: --scenario FILE is required (see --help)");
   RunDescription d;
   d.controller = args.get("controller");
-  if (!services::is_known_controller(d.controller))
-    throw cli::UsageError("fgctl run: unknown controller '" + d.controller +
-                          "' (known: " + services::known_controllers() + ")");
+  const services::ControllerKind controller = services::controller_option(d.controller, "fgctl run");
   d.mode = args.get("mode");
   if (d.mode != "lockstep" && d.mode != "realtime")
     throw cli::UsageError("fgctl run: unknown mode '" + d.mode + "' (known: lockstep, realtime)");
@@ -384,8 +382,7 @@ int run_command(int argc, char** argv, int first) {
   const int replicas = args.get_int("nmpc-replicas");
   if (replicas < 1 || replicas > 8) throw cli::UsageError("fgctl run: --nmpc-replicas must be in 1..8");
   for (int i = 2; i <= replicas; ++i) plan.push_back({"nmpc" + std::to_string(i), "fg_nmpc", plan[3].vendor, {}});
-  if (!services::controller_uses_nmpc(d.controller))
-    plan.erase(plan.begin() + 3, plan.end());  // the nmpc and its replicas
+  if (!services::uses_nmpc(controller)) plan.erase(plan.begin() + 3, plan.end());  // the nmpc and its replicas
   std::vector<std::string> service_names;
   for (const auto& s : plan) service_names.push_back(s.name);
   // DDS Security, unless --insecure: each service takes the identity of its binary (fg_nmpc: nmpc,

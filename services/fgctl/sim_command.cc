@@ -44,8 +44,7 @@ int sim_command(int argc, char** argv, int first) {
   if (!args.parse(argc, argv, first)) return cli::kOk;
   if (!args.has("scenario")) throw cli::UsageError("fgctl sim: --scenario FILE is required (see --help)");
   const std::string controller_name = args.get("controller");
-  if (!services::is_known_controller(controller_name))
-    throw cli::UsageError("fgctl sim: unknown controller '" + controller_name + "' (known: fg-nmpc, nmpc, erg-psc)");
+  const bool nmpc = services::uses_nmpc(services::controller_option(controller_name, "fgctl sim"));
 
   config::LoadedScenario scenario;
   try {
@@ -54,10 +53,8 @@ int sim_command(int argc, char** argv, int first) {
     std::cerr << "fgctl sim: " << e.what() << '\n';
     return cli::kBadInput;
   }
-  const int horizon = !services::controller_uses_nmpc(controller_name) ? 0
-                      : args.has("horizon")                            ? args.get_int("horizon")
-                                                                       : scenario.nmpc.horizon;
-  if (services::controller_uses_nmpc(controller_name) && (horizon < 1 || horizon > config::kMaxHorizon))
+  const int horizon = !nmpc ? 0 : args.has("horizon") ? args.get_int("horizon") : scenario.nmpc.horizon;
+  if (nmpc && (horizon < 1 || horizon > config::kMaxHorizon))
     throw cli::UsageError("fgctl sim: --horizon must be in 1.." + std::to_string(config::kMaxHorizon));
   const std::string out_dir = args.has("out") ? args.get("out") : default_out_dir(scenario.name, controller_name);
   std::filesystem::create_directories(out_dir);

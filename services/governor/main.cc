@@ -30,9 +30,7 @@ int governor_main(int argc, char** argv) {
                  "POSS fallback of Algorithm 1 (lines 30-40) keeps the loop alive.",
                  options);
   if (!args.parse(argc, argv, 1)) return cli::kOk;
-  const std::string controller_name = args.get("controller");
-  if (!is_known_controller(controller_name))
-    throw cli::UsageError("--controller: unknown '" + controller_name + "' (known: " + known_controllers() + ")");
+  const ControllerKind kind = controller_option(args.get("controller"), "fg_governor --controller");
   const double deadline_ms = args.get_double("nmpc-deadline-ms");
   if (!(deadline_ms > 0.0)) throw cli::UsageError("--nmpc-deadline-ms: must be > 0");
   const std::string degraded_mode = args.get("degraded-mode");
@@ -71,7 +69,7 @@ int governor_main(int argc, char** argv) {
   controller_options.nmpc_budget = budget;
   controller_options.degraded_after = degraded_mode == "on" ? degraded_after : 0;
   const std::unique_ptr<control::Controller<Model>> controller =
-      make_controller(controller_name, stack, loop.map(), c.scenario.governor, client, horizon, controller_options);
+      make_controller(kind, stack, loop.map(), c.scenario.governor, client, horizon, controller_options);
 
   // The callbacks stop touching the controller and the client before these go (the readers, which
   // call them, were made before and go after).
@@ -82,8 +80,8 @@ int governor_main(int argc, char** argv) {
   loop.attach({controller.get(), &client, states.get(), solutions.get(), maps.get(), targets.get(), requests.get(),
                commands.get(), status_writer.get()});
   FG_LOG_INFO("%s, N = %d, NMPC deadline %.1f ms, degraded mode %s; waiting for the obstacle map and a target",
-              controller_name.c_str(), horizon, deadline_ms, degraded_mode.c_str());
-  loop.run(controller_uses_nmpc(controller_name));
+              controller_name(kind), horizon, deadline_ms, degraded_mode.c_str());
+  loop.run(uses_nmpc(kind));
   loop.detach();
   const auto& n = client.counters();
   FG_LOG_INFO(
