@@ -71,7 +71,7 @@ struct SqpIteration {
   int active_soft_rows = 0;  // soft rows with a positive slack in the QP's solution
   int active_bounds = 0;     // input bounds the QP's solution holds at the bound
   const char* hessian = "";  // the QP's Hessian: exact, projected or gauss-newton
-  double damping = 0.0;      // μ on the exact Hessian
+  double damping = 0.0;      // min(μ, r²), the damping factor on the exact Hessian's diagonal
   bool corrected = false;    // the step taken is the second-order correction's
 };
 
@@ -130,6 +130,7 @@ class SqpSolver {
       qp_ = std::make_unique<qp::IpmSolver<NX, NU>>(dims, qs);
       problem_ = std::make_unique<qp::Problem<NX, NU>>(dims);
       solution_ = qp::Solution<NX, NU>(dims);
+      correction_ = qp::Solution<NX, NU>(dims);
       zero_states_.assign(static_cast<std::size_t>(n) + 1, qp::Vec<NX>::Zero());
       zero_inputs_.assign(static_cast<std::size_t>(n), qp::Vec<NU>::Zero());
     }
@@ -156,7 +157,7 @@ class SqpSolver {
         if (hessian != Hessian::kGaussNewton && !have_costates) continue;
         ocp_->linearize(w, x, v, map, problem_.get(), hessian == Hessian::kGaussNewton ? nullptr : &costates_,
                         hessian == Hessian::kExact ? Ocp<Model>::Curvature::kExact : Ocp<Model>::Curvature::kProjected);
-        if (hessian == Hessian::kExact) damp(out.kkt_residual);
+        const double damped = hessian == Hessian::kExact ? damp(out.kkt_residual) : 0.0;
         const qp::Status qs = solve_qp(&solution_, &out, hessian != Hessian::kExact);
         if (!usable(qs, solution_)) {
           why_not = std::string("QP ") + qp::to_string(qs);
@@ -188,18 +189,21 @@ class SqpSolver {
           why_not = "the exact Hessian's step does not descend";
           continue;
         }
-        // Armijo's test on φ at w + α d, d the QP's step (37).
-        const auto sufficient = [&](const Trajectory<Model>& t, double alpha) {
-          const double merit = ocp_->objective(t, v, map) + nu * ocp_->dynamics_violation(t, x);
+        // Armijo's test on φ at w + α d, d the QP's step (37); `violation_at`: ‖c‖₁ there.
+        const auto sufficient = [&](const Trajectory<Model>& t, double alpha, double* violation_at = nullptr) {
+          const double violation_t = ocp_->dynamics_violation(t, x);
+          if (violation_at) *violation_at = violation_t;
+          const double merit = ocp_->objective(t, v, map) + nu * violation_t;
           return std::isfinite(merit) && merit <= merit0 + settings_.armijo * alpha * std::min(slope, 0.0);
         };
         double alpha = 1.0;
         step_to(w, solution_, alpha, &trial);
-        bool accepted = sufficient(trial, alpha);
+        double full_step_violation = 0.0;
+        bool accepted = sufficient(trial, alpha, &full_step_violation);
         bool corrected = false;
         // The correction only where the full step raised the dynamics' violation (N&W Alg. 18.3): the
         // Maratos case it is for; elsewhere its QP would be time spent for nothing.
-        if (!accepted && settings_.second_order_correction && ocp_->dynamics_violation(trial, x) > violation &&
+        if (!accepted && settings_.second_order_correction && full_step_violation > violation &&
             correct(w, &trial, &out) && sufficient(trial, 1.0)) {
           accepted = corrected = true;
           std::swap(solution_, correction_);  // the step's QP: its multipliers are the new estimate
@@ -214,7 +218,7 @@ class SqpSolver {
           out.trace.back().penalty = nu;
           out.trace.back().step = accepted ? alpha : 0.0;
           out.trace.back().corrected = corrected;
-          out.trace.back().damping = hessian == Hessian::kExact ? damping_ : 0.0;
+          out.trace.back().damping = damped;
         }
         if (!accepted) {
           why_not = "no sufficient decrease of the merit function";
@@ -277,14 +281,15 @@ class SqpSolver {
   // Levenberg-Marquardt: min(μ, r²) (1 + max |H_i|) on the diagonal of each stage's exact Hessian
   // H_i, r the last relative KKT residual: near a solution the damping vanishes faster than the
   // residual, so that the last steps stay Newton's (superlinear; Yamashita & Fukushima's rule).
-  void damp(double residual) {
+  double damp(double residual) {  // the factor applied, min(μ, r²)
     const double mu = std::min(damping_, residual * residual);
-    if (!(mu > 0.0)) return;
+    if (!(mu > 0.0)) return 0.0;
     for (auto& st : problem_->stages) {
       const double scale = 1.0 + std::max(st.Q.cwiseAbs().maxCoeff(), st.R.cwiseAbs().maxCoeff());
       st.Q.diagonal().array() += mu * scale;
       st.R.diagonal().array() += mu * scale;
     }
+    return mu;
   }
 
   // (37): t = w + α d, d the step of `step`.
@@ -308,7 +313,6 @@ class SqpSolver {
       offsets_[k] = st.d;
       st.d += ocp_->law().model().step(full->states[k], full->inputs[k]) - full->states[k + 1];
     }
-    if (!correction_.fits(problem_->dimensions())) correction_ = qp::Solution<NX, NU>(problem_->dimensions());
     const qp::Status qs = solve_qp(&correction_, out, false);
     for (int i = 0; i < n; ++i) problem_->stages[static_cast<std::size_t>(i)].d = offsets_[static_cast<std::size_t>(i)];
     if (!usable(qs, correction_)) return false;
