@@ -108,7 +108,8 @@ record::RunSummary RunAssembler::summary(const config::LoadedScenario& scenario,
   const model::PlanarQuadrotor plant(scenario.vehicle);
   const Model model(plant, scenario.governor.sample_time, scenario.model_substeps);
   record::RunSummary s = record::summarize<Model>(scenario, run, model, scenario.make_map(), controller, horizon, mode);
-  s.mutable_vendor()->set_string_value(vendor);
+  if (vendor.empty()) s.mutable_vendor()->set_null_value(google::protobuf::NULL_VALUE);  // not recorded
+  else s.mutable_vendor()->set_string_value(vendor);
   s.set_foreign_states(static_cast<std::int64_t>(foreign_states_));
   // Commands outside the actuator limits of (27), which the plant saturated: not the governor's
   // (its inputs are within them, to the QP's tolerance).

@@ -39,8 +39,8 @@ class RunAssembler {
 
   control::SimulationResult<Model> result(const config::LoadedScenario& scenario) const;
 
-  // summarize() of common/record, plus what only a distributed run has: the vendor(s), the solver's
-  // own time, transport, command latency.
+  // summarize() of common/record, plus what only a distributed run has: the vendor(s) ("": not
+  // recorded, null in the summary), the solver's own time, transport, command latency.
   record::RunSummary summary(const config::LoadedScenario& scenario, const std::string& controller, int horizon,
                              const std::string& mode, const std::string& vendor) const;
 

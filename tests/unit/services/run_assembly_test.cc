@@ -1,6 +1,10 @@
 // RunAssembler's count of contiguous steps, which `fgctl run` asks after every wake: states that
-// come out of order, twice, or with a hole; and which command the last step applied.
+// come out of order, twice, or with a hole; which command the last step applied; the vendor its
+// summary names.
 #include "services/common/run_assembly.h"
+
+#include "common/config/scenario.h"
+#include "services/common/convert.h"
 
 #include <gtest/gtest.h>
 
@@ -92,6 +96,25 @@ TEST(RunAssembler, TheLastStepsCommandIsTheGovernorsNotTheFirstRecorded) {
   ASSERT_EQ(result.steps.size(), 1u);
   EXPECT_DOUBLE_EQ(result.steps[0].u(0), 19.0);
   EXPECT_DOUBLE_EQ(result.steps[0].u(1), 0.5);
+}
+
+// The summary's vendor: the one the record names, or null where the record does not know the
+// services' vendors (a record of `fgctl record`).
+TEST(RunAssembler, TheSummaryNamesTheVendorOnlyWhenTheRecordDoes) {
+  const auto scenario =
+      config::load_scenario_file(std::string(FG_SOURCE_DIR) + "/deploy/scenarios/paper_fig3.textproto");
+  RunAssembler run;
+  for (std::int64_t k = 0; k <= 2; ++k) {
+    dds::PlantState state;
+    state.vehicle_id = "uav0";
+    state.seq = k;
+    state.sim_time_s = scenario.governor.sample_time * static_cast<double>(k);
+    state.x = to_vector(scenario.initial_state);
+    state.u_applied = {0.0, 0.0};
+    run.add(record::make_sample(state, dds::topics::kPlantState, k, k, "plant_sim"));
+  }
+  EXPECT_TRUE(run.summary(scenario, "fg-nmpc", 5, "lockstep", "").vendor().has_null_value());
+  EXPECT_EQ(run.summary(scenario, "fg-nmpc", 5, "lockstep", "cyclonedds").vendor().string_value(), "cyclonedds");
 }
 
 }  // namespace
