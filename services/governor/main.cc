@@ -30,7 +30,7 @@ int governor_main(int argc, char** argv) {
                  "POSS fallback of Algorithm 1 (lines 30-40) keeps the loop alive.",
                  options);
   if (!args.parse(argc, argv, 1)) return cli::kOk;
-  const ControllerKind kind = controller_option(args.get("controller"), "fg_governor --controller");
+  const ControllerKind kind = controller_option(args.get("controller"), "--controller");
   const double deadline_ms = args.get_double("nmpc-deadline-ms");
   if (!(deadline_ms > 0.0)) throw cli::UsageError("--nmpc-deadline-ms: must be > 0");
   const std::string degraded_mode = args.get("degraded-mode");
