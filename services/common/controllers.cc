@@ -5,6 +5,7 @@
 #include "common/control/fg_nmpc.h"
 
 #include <stdexcept>
+#include <string>
 
 namespace fg::services {
 
@@ -40,7 +41,14 @@ const char* controller_name(ControllerKind kind) {
 
 bool uses_nmpc(ControllerKind kind) { return kind != ControllerKind::kErgPsc; }
 
-const char* known_controllers() { return "fg-nmpc, nmpc, erg-psc"; }
+const char* known_controllers() {
+  static const std::string names = [] {
+    std::string all;
+    for (const auto& c : kControllers) all += (all.empty() ? "" : ", ") + std::string(c.name);
+    return all;
+  }();
+  return names.c_str();
+}
 
 std::unique_ptr<control::Controller<Model>> make_controller(ControllerKind kind, const ControlStack& stack,
                                                             const geometry::ObstacleMap& map,

@@ -38,7 +38,6 @@ class PerceptionLoop {
   Clock::duration wait() const;
 
   std::uint64_t version() const { return version_; }
-  const geometry::ObstacleMap& truth() const { return truth_; }
 
  private:
   struct Pending {
